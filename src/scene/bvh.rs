@@ -1,0 +1,849 @@
+//! Bounding volume hierarchy over triangles, built on the CPU for a stack-based traversal in
+//! a WGSL compute shader, and an f64 reference traversal used by the tests.
+//!
+//! # Layout
+//!
+//! [`Bvh::nodes`] is a flat array of 32-byte [`BvhNode`]s with the root at index 0. The two
+//! children of an interior node are adjacent (left at `k`, right at `k + 1`), so a node needs
+//! a single child index. A leaf holds a contiguous range of [`Bvh::triangle_order`], whose
+//! values are the original triangle indices.
+//!
+//! # Builder
+//!
+//! Top-down binned SAH ([`BINS`] bins over the centroid bounds on each axis, best axis and
+//! split plane), with the costs [`C_TRAVERSAL`] and [`C_INTERSECT`]:
+//!
+//! * a node with `count <= 2` triangles is a leaf;
+//! * otherwise the best binned split is taken when its SAH cost is lower than the leaf cost,
+//!   or when the node holds more than [`MAX_LEAF_SIZE`] triangles;
+//! * when no binned split exists (all centroids equal) a node with more than
+//!   [`MAX_LEAF_SIZE`] triangles is split in the middle of its index range;
+//! * near [`MAX_DEPTH`] the builder switches to median (object) splits, which halve the
+//!   triangle count at every level, so the depth never exceeds [`MAX_DEPTH`].
+//!
+//! # Intersection
+//!
+//! [`intersect_triangle_watertight`] is the watertight test of Woop, Benthin and Wald (JCGT
+//! 2013) in f64, the reference for the f32 version in `shaders/intersect.wgsl` (same axis
+//! permutation, same shear, same edge functions; here their signs are exact, through an fma
+//! fallback near 0). The slab test widens the box interval by a few ulps so that it never
+//! culls a box the ray truly touches.
+
+use std::time::Instant;
+
+use glam::{DVec3, UVec3, Vec3, Vec3A};
+
+use super::Aabb;
+
+/// One node of the flattened BVH (32 bytes, the layout of the WGSL `BvhNode` struct).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable, PartialEq)]
+pub struct BvhNode {
+    pub min: [f32; 3],
+    /// Interior: index of the left child; the right child is left + 1. Leaf: first index into `Bvh::triangle_order`.
+    pub left_or_first: u32,
+    pub max: [f32; 3],
+    /// 0 for an interior node, else the number of triangles in the leaf (>= 1).
+    pub count: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<BvhNode>() == 32);
+
+impl BvhNode {
+    pub fn is_leaf(&self) -> bool {
+        self.count > 0
+    }
+
+    pub fn aabb(&self) -> Aabb {
+        Aabb {
+            min: Vec3::from_array(self.min),
+            max: Vec3::from_array(self.max),
+        }
+    }
+
+    /// Surface area in f64.
+    fn area_f64(&self) -> f64 {
+        let e = [
+            f64::from(self.max[0]) - f64::from(self.min[0]),
+            f64::from(self.max[1]) - f64::from(self.min[1]),
+            f64::from(self.max[2]) - f64::from(self.min[2]),
+        ];
+        if e[0] < 0.0 || e[1] < 0.0 || e[2] < 0.0 {
+            return 0.0;
+        }
+        2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+    }
+}
+
+/// A BVH over a triangle list (see the module docs).
+#[derive(Clone, Debug)]
+pub struct Bvh {
+    /// The nodes; the root is `nodes[0]`.
+    pub nodes: Vec<BvhNode>,
+    /// Leaf ranges index this; the values are original triangle indices.
+    pub triangle_order: Vec<u32>,
+    /// Wall-clock time of [`Bvh::build`].
+    pub build_seconds: f64,
+    /// SAH cost of the tree: the sum over interior nodes of
+    /// `area(n) / area(root) * C_TRAVERSAL` plus the sum over leaves of
+    /// `area(n) / area(root) * count * C_INTERSECT`, with [`C_TRAVERSAL`] = 1 and
+    /// [`C_INTERSECT`] = 1. A one-leaf tree over `n` triangles costs `n`. When the root has
+    /// zero area (all triangles collinear or at one point) every area ratio is taken as 1.
+    pub sah_cost: f64,
+    /// Maximum root-to-leaf depth, counting the root as 1.
+    pub depth: u32,
+    /// Number of leaves (`nodes.len() == 2 * leaf_count - 1`).
+    pub leaf_count: u32,
+}
+
+/// Size of the WGSL traversal stack. The builder guarantees `depth <= MAX_DEPTH`, and the
+/// traversal (which pushes at most one node per level) never holds more than
+/// `MAX_DEPTH - 1` entries.
+pub const MAX_DEPTH: u32 = 64;
+
+/// SAH cost of traversing an interior node (relative to one triangle test).
+pub const C_TRAVERSAL: f64 = 1.0;
+/// SAH cost of one ray-triangle test.
+pub const C_INTERSECT: f64 = 1.0;
+/// Number of SAH bins per axis.
+pub const BINS: usize = 32;
+/// Leaves hold at most this many triangles unless forced by the depth limit.
+pub const MAX_LEAF_SIZE: usize = 8;
+/// Nodes with at most this many triangles always become leaves.
+const MIN_SPLIT_SIZE: usize = 2;
+
+/// Relative widening of the slab interval: larger than the few ulps of rounding error of
+/// `(b - o) * (1 / d)` in f64, so the test is conservative.
+const SLAB_PAD: f64 = 64.0 * f64::EPSILON;
+
+impl Bvh {
+    /// Builds the BVH. `triangles` must hold at least one triangle and no NaN; degenerate
+    /// (zero-area) triangles are allowed.
+    pub fn build(triangles: &[[Vec3; 3]]) -> Bvh {
+        let started = Instant::now();
+        assert!(
+            !triangles.is_empty(),
+            "Bvh::build needs at least one triangle"
+        );
+        assert!(
+            triangles.len() <= (u32::MAX / 2) as usize,
+            "too many triangles for a BVH with u32 indices"
+        );
+        let n = triangles.len();
+        let mut tri_bounds = Vec::with_capacity(n);
+        let mut centroids = Vec::with_capacity(n);
+        for t in triangles {
+            let [a, b, c] = t.map(Vec3A::from);
+            let b = Box3 {
+                min: a.min(b).min(c),
+                max: a.max(b).max(c),
+            };
+            centroids.push(b.center());
+            tri_bounds.push(b);
+        }
+        let mut builder = Builder {
+            tri_bounds,
+            centroids,
+            order: (0..n as u32).collect(),
+            nodes: Vec::with_capacity(2 * n - 1),
+            depth: 0,
+            leaf_count: 0,
+        };
+        builder.run();
+        let sah_cost = sah_cost_of(&builder.nodes);
+        Bvh {
+            nodes: builder.nodes,
+            triangle_order: builder.order,
+            build_seconds: started.elapsed().as_secs_f64(),
+            sah_cost,
+            depth: builder.depth,
+            leaf_count: builder.leaf_count,
+        }
+    }
+
+    /// Closest hit with the f64 watertight test below; returns (original triangle index, t, u, v) with t in (tmin, tmax).
+    pub fn intersect(
+        &self,
+        triangles: &[[Vec3; 3]],
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+    ) -> Option<(u32, f64, f64, f64)> {
+        let ray = Ray::new(origin, dir)?;
+        let mut best = None;
+        let mut t_best = tmax;
+        let mut node_index = 0usize;
+        ray.hit_box(&self.nodes[0], tmin, t_best)?;
+        // Pending far children with their entry distances: at most one per level.
+        let mut stack = [(0u32, 0f64); MAX_DEPTH as usize];
+        let mut sp = 0usize;
+        loop {
+            let node = &self.nodes[node_index];
+            if node.is_leaf() {
+                let first = node.left_or_first as usize;
+                for &tri in &self.triangle_order[first..first + node.count as usize] {
+                    if let Some((t, u, v)) = ray.hit_triangle(&triangles[tri as usize])
+                        && t > tmin
+                        && t < t_best
+                    {
+                        t_best = t;
+                        best = Some((tri, t, u, v));
+                    }
+                }
+            } else {
+                let left = node.left_or_first as usize;
+                let hl = ray.hit_box(&self.nodes[left], tmin, t_best);
+                let hr = ray.hit_box(&self.nodes[left + 1], tmin, t_best);
+                match (hl, hr) {
+                    (Some(tl), Some(tr)) => {
+                        let (near, far, t_far) = if tl <= tr {
+                            (left, left + 1, tr)
+                        } else {
+                            (left + 1, left, tl)
+                        };
+                        stack[sp] = (far as u32, t_far);
+                        sp += 1;
+                        node_index = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        node_index = left;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        node_index = left + 1;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop the next pending node that can still hold a closer hit.
+            loop {
+                if sp == 0 {
+                    return best;
+                }
+                sp -= 1;
+                let (next, t_enter) = stack[sp];
+                if t_enter <= t_best {
+                    node_index = next as usize;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Any hit in (tmin, tmax).
+    pub fn occluded(
+        &self,
+        triangles: &[[Vec3; 3]],
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+    ) -> bool {
+        let Some(ray) = Ray::new(origin, dir) else {
+            return false;
+        };
+        if ray.hit_box(&self.nodes[0], tmin, tmax).is_none() {
+            return false;
+        }
+        let mut stack = [0u32; MAX_DEPTH as usize];
+        let mut sp = 0usize;
+        let mut node_index = 0usize;
+        loop {
+            let node = &self.nodes[node_index];
+            if node.is_leaf() {
+                let first = node.left_or_first as usize;
+                for &tri in &self.triangle_order[first..first + node.count as usize] {
+                    if let Some((t, _, _)) = ray.hit_triangle(&triangles[tri as usize])
+                        && t > tmin
+                        && t < tmax
+                    {
+                        return true;
+                    }
+                }
+            } else {
+                let left = node.left_or_first as usize;
+                let hl = ray.hit_box(&self.nodes[left], tmin, tmax).is_some();
+                let hr = ray.hit_box(&self.nodes[left + 1], tmin, tmax).is_some();
+                match (hl, hr) {
+                    (true, true) => {
+                        stack[sp] = (left + 1) as u32;
+                        sp += 1;
+                        node_index = left;
+                        continue;
+                    }
+                    (true, false) => {
+                        node_index = left;
+                        continue;
+                    }
+                    (false, true) => {
+                        node_index = left + 1;
+                        continue;
+                    }
+                    (false, false) => {}
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            node_index = stack[sp] as usize;
+        }
+    }
+}
+
+/// Brute-force closest hit over all triangles (test reference). Among hits at exactly the
+/// same distance the lowest triangle index wins.
+pub fn intersect_brute_force(
+    triangles: &[[Vec3; 3]],
+    origin: DVec3,
+    dir: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<(u32, f64, f64, f64)> {
+    let ray = Ray::new(origin, dir)?;
+    let mut best = None;
+    let mut t_best = tmax;
+    for (i, tri) in triangles.iter().enumerate() {
+        if let Some((t, u, v)) = ray.hit_triangle(tri)
+            && t > tmin
+            && t < t_best
+        {
+            t_best = t;
+            best = Some((i as u32, t, u, v));
+        }
+    }
+    best
+}
+
+/// Watertight ray-triangle intersection (Woop, Benthin, Wald, JCGT 2013), in f64, double-sided.
+/// Returns (t, u, v) with barycentrics such that p = (1-u-v)*v0 + u*v1 + v*v2. This is the reference the WGSL f32 version is tested against.
+///
+/// `t` is in units of `dir` (which need not be normalized) and is not range-checked: it may
+/// be negative or zero, and callers keep hits with `t` in their `(tmin, tmax)`. A point on an
+/// edge or a vertex counts as a hit. Returns `None` when the ray misses, when it is parallel
+/// to the triangle's plane (the projected triangle has zero area), for a degenerate triangle
+/// (exactly collinear vertices), and for a zero or non-finite `dir`.
+///
+/// The edge functions U, V, W are computed with exact signs (an fma-based fallback near 0,
+/// the paper's "recompute in higher precision"); the f32 WGSL version uses plain products.
+///
+/// The dominant axis `kz` of `dir` breaks ties towards x, then y, as in
+/// `shaders/intersect.wgsl`.
+pub fn intersect_triangle_watertight(
+    origin: DVec3,
+    dir: DVec3,
+    v0: DVec3,
+    v1: DVec3,
+    v2: DVec3,
+) -> Option<(f64, f64, f64)> {
+    Ray::new(origin, dir)?.hit_triangle_f64(v0, v1, v2)
+}
+
+/// Per-ray constants: the watertight test's axis permutation and shear, and the slab test's
+/// inverse direction.
+struct Ray {
+    org: DVec3,
+    inv_dir: [f64; 3],
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f64,
+    sy: f64,
+    sz: f64,
+}
+
+impl Ray {
+    fn new(origin: DVec3, dir: DVec3) -> Option<Ray> {
+        if !origin.is_finite() || !dir.is_finite() || dir == DVec3::ZERO {
+            return None;
+        }
+        let a = dir.abs();
+        let kz = if a.y > a.x && a.y >= a.z {
+            1
+        } else if a.z > a.x && a.z > a.y {
+            2
+        } else {
+            0
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if dir[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let dz = dir[kz];
+        Some(Ray {
+            org: origin,
+            inv_dir: dir.recip().to_array(),
+            kx,
+            ky,
+            kz,
+            sx: dir[kx] / dz,
+            sy: dir[ky] / dz,
+            sz: 1.0 / dz,
+        })
+    }
+
+    fn hit_triangle(&self, tri: &[Vec3; 3]) -> Option<(f64, f64, f64)> {
+        self.hit_triangle_f64(tri[0].as_dvec3(), tri[1].as_dvec3(), tri[2].as_dvec3())
+    }
+
+    fn hit_triangle_f64(&self, v0: DVec3, v1: DVec3, v2: DVec3) -> Option<(f64, f64, f64)> {
+        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        let a = v0 - self.org;
+        let b = v1 - self.org;
+        let c = v2 - self.org;
+        let ax = a[kx] - self.sx * a[kz];
+        let ay = a[ky] - self.sy * a[kz];
+        let bx = b[kx] - self.sx * b[kz];
+        let by = b[ky] - self.sy * b[kz];
+        let cx = c[kx] - self.sx * c[kz];
+        let cy = c[ky] - self.sy * c[kz];
+        // Edge functions: 2D orientations of the origin against the sheared edges, with
+        // exact signs. An edge shared by two triangles gets opposite (or equal) signs in
+        // both, which makes the test watertight.
+        let u = difference_of_products(cx, by, cy, bx);
+        let v = difference_of_products(ax, cy, ay, cx);
+        let w = difference_of_products(bx, ay, by, ax);
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        // Exactly collinear vertices: a degenerate triangle never hits.
+        if (v1 - v0).cross(v2 - v0) == DVec3::ZERO {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let az = self.sz * a[kz];
+        let bz = self.sz * b[kz];
+        let cz = self.sz * c[kz];
+        let inv_det = 1.0 / det;
+        let t = (u * az + v * bz + w * cz) * inv_det;
+        if !t.is_finite() {
+            return None;
+        }
+        Some((t, v * inv_det, w * inv_det))
+    }
+
+    /// Conservative slab test: the entry distance when the ray's `(tmin, tmax)` interval
+    /// overlaps the box (touching counts), else `None`.
+    fn hit_box(&self, node: &BvhNode, tmin: f64, tmax: f64) -> Option<f64> {
+        let mut t0 = tmin;
+        let mut t1 = tmax;
+        for (axis, &o) in self.org.to_array().iter().enumerate() {
+            let lo = f64::from(node.min[axis]);
+            let hi = f64::from(node.max[axis]);
+            let inv = self.inv_dir[axis];
+            if !inv.is_finite() {
+                // Parallel to the slab (or so nearly that 1/d overflows): inside or never.
+                if o < lo || o > hi {
+                    return None;
+                }
+                continue;
+            }
+            let ta = (lo - o) * inv;
+            let tb = (hi - o) * inv;
+            let (near, far) = if ta <= tb { (ta, tb) } else { (tb, ta) };
+            t0 = t0.max(near - near.abs() * SLAB_PAD);
+            t1 = t1.min(far + far.abs() * SLAB_PAD);
+        }
+        (t0 <= t1).then_some(t0)
+    }
+}
+
+/// `a * b - c * d` with the exact sign (and exactly 0 only when the exact value is 0).
+///
+/// The plain expression is used when it is far enough from 0 for its rounding not to flip
+/// the sign; otherwise Kahan's fma-based algorithm, accurate to 1.5 ulp, recomputes it. This
+/// is the paper's fallback to higher precision for edge functions near 0: without it, a
+/// triangle a few ulps wide as seen from a distant origin can report U = V = 0 from rounding
+/// alone and a hit far from the triangle.
+#[inline]
+fn difference_of_products(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let ab = a * b;
+    let cd = c * d;
+    let r = ab - cd;
+    if r.abs() > 4.0 * f64::EPSILON * (ab.abs() + cd.abs()) {
+        return r;
+    }
+    let err = (-c).mul_add(d, cd);
+    a.mul_add(b, -cd) + err
+}
+
+/// SAH cost of a tree whose every node is reachable (see [`Bvh::sah_cost`]).
+fn sah_cost_of(nodes: &[BvhNode]) -> f64 {
+    let root_area = nodes[0].area_f64();
+    nodes
+        .iter()
+        .map(|n| {
+            let ratio = if root_area > 0.0 {
+                n.area_f64() / root_area
+            } else {
+                1.0
+            };
+            if n.is_leaf() {
+                ratio * f64::from(n.count) * C_INTERSECT
+            } else {
+                ratio * C_TRAVERSAL
+            }
+        })
+        .sum()
+}
+
+/// `ceil(log2(n))` for `n >= 1`.
+fn ceil_log2(n: usize) -> u32 {
+    usize::BITS - (n - 1).leading_zeros()
+}
+
+/// An axis-aligned box on SIMD vectors (the builder's working type).
+#[derive(Clone, Copy, Debug)]
+struct Box3 {
+    min: Vec3A,
+    max: Vec3A,
+}
+
+impl Box3 {
+    const EMPTY: Box3 = Box3 {
+        min: Vec3A::splat(f32::INFINITY),
+        max: Vec3A::splat(f32::NEG_INFINITY),
+    };
+
+    #[inline]
+    fn union(&self, o: &Box3) -> Box3 {
+        Box3 {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    #[inline]
+    fn grow(&mut self, p: Vec3A) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    #[inline]
+    fn center(&self) -> Vec3A {
+        0.5 * (self.min + self.max)
+    }
+
+    /// Extent, 0 for an empty box.
+    #[inline]
+    fn extent(&self) -> Vec3A {
+        (self.max - self.min).max(Vec3A::ZERO)
+    }
+
+    /// Surface area, 0 for an empty box.
+    #[inline]
+    fn area(&self) -> f32 {
+        let e = self.extent();
+        2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Task {
+    node: usize,
+    start: usize,
+    end: usize,
+    depth: u32,
+    /// Bounds of the triangles of `order[start..end]`, and of their centroids.
+    bounds: Box3,
+    centroid_bounds: Box3,
+}
+
+#[derive(Clone, Copy)]
+struct Bin {
+    bounds: Box3,
+    count: usize,
+}
+
+impl Bin {
+    const EMPTY: Bin = Bin {
+        bounds: Box3::EMPTY,
+        count: 0,
+    };
+}
+
+#[derive(Clone, Copy)]
+struct BinnedSplit {
+    axis: usize,
+    /// Triangles whose centroid falls in a bin `< bin` go left.
+    bin: usize,
+    /// Unnormalized SAH cost: `C_T * area + C_I * (area_l * n_l + area_r * n_r)`.
+    cost: f32,
+    left_count: usize,
+    left_bounds: Box3,
+    right_bounds: Box3,
+}
+
+/// What a node becomes: a leaf, or two children over `order[start..mid]` and
+/// `order[mid..end]` with their triangle and centroid bounds.
+enum Split {
+    Leaf,
+    Inner {
+        mid: usize,
+        left: (Box3, Box3),
+        right: (Box3, Box3),
+    },
+}
+
+/// Bin of a centroid coordinate. `scale` is `BINS / extent` (0 for a flat axis); the cast
+/// saturates, so rounding at either end stays in range.
+#[inline]
+fn bin_index(c: f32, cmin: f32, scale: f32) -> usize {
+    (((c - cmin) * scale) as usize).min(BINS - 1)
+}
+
+struct Builder {
+    tri_bounds: Vec<Box3>,
+    centroids: Vec<Vec3A>,
+    order: Vec<u32>,
+    nodes: Vec<BvhNode>,
+    depth: u32,
+    leaf_count: u32,
+}
+
+impl Builder {
+    fn run(&mut self) {
+        let n = self.order.len();
+        self.nodes.push(bytemuck::Zeroable::zeroed());
+        let (bounds, centroid_bounds) = self.range_bounds(0, n);
+        // Depth-first; the stack holds at most one pending sibling per level.
+        let mut stack = vec![Task {
+            node: 0,
+            start: 0,
+            end: n,
+            depth: 1,
+            bounds,
+            centroid_bounds,
+        }];
+        while let Some(task) = stack.pop() {
+            let split = self.choose_split(&task);
+            let left_index = self.nodes.len();
+            let node = &mut self.nodes[task.node];
+            node.min = task.bounds.min.to_array();
+            node.max = task.bounds.max.to_array();
+            match split {
+                Split::Inner { mid, left, right } => {
+                    debug_assert!(task.start < mid && mid < task.end);
+                    node.left_or_first = left_index as u32;
+                    node.count = 0;
+                    self.nodes.push(bytemuck::Zeroable::zeroed());
+                    self.nodes.push(bytemuck::Zeroable::zeroed());
+                    stack.push(Task {
+                        node: left_index + 1,
+                        start: mid,
+                        end: task.end,
+                        depth: task.depth + 1,
+                        bounds: right.0,
+                        centroid_bounds: right.1,
+                    });
+                    stack.push(Task {
+                        node: left_index,
+                        start: task.start,
+                        end: mid,
+                        depth: task.depth + 1,
+                        bounds: left.0,
+                        centroid_bounds: left.1,
+                    });
+                }
+                Split::Leaf => {
+                    node.left_or_first = task.start as u32;
+                    node.count = (task.end - task.start) as u32;
+                    self.leaf_count += 1;
+                    self.depth = self.depth.max(task.depth);
+                }
+            }
+        }
+    }
+
+    /// Bounds of the triangles and of their centroids in `order[start..end]`.
+    fn range_bounds(&self, start: usize, end: usize) -> (Box3, Box3) {
+        let mut bounds = Box3::EMPTY;
+        let mut centroid_bounds = Box3::EMPTY;
+        for &i in &self.order[start..end] {
+            let i = i as usize;
+            bounds = bounds.union(&self.tri_bounds[i]);
+            centroid_bounds.grow(self.centroids[i]);
+        }
+        (bounds, centroid_bounds)
+    }
+
+    /// A split of `order[start..end]` at `mid` (already ordered) without known bounds.
+    fn split_at(&self, start: usize, mid: usize, end: usize) -> Split {
+        Split::Inner {
+            mid,
+            left: self.range_bounds(start, mid),
+            right: self.range_bounds(mid, end),
+        }
+    }
+
+    /// Decides what `task` becomes, reordering `order[start..end]` for a split.
+    fn choose_split(&mut self, task: &Task) -> Split {
+        let (start, end) = (task.start, task.end);
+        let count = end - start;
+        if count <= MIN_SPLIT_SIZE || task.depth >= MAX_DEPTH {
+            return Split::Leaf;
+        }
+        // Depth guard: median splits halve the count, so from here they reach single
+        // triangles within `ceil_log2(count)` levels, still within MAX_DEPTH.
+        if task.depth + ceil_log2(count) >= MAX_DEPTH {
+            if count <= MAX_LEAF_SIZE {
+                return Split::Leaf;
+            }
+            let mid = self.median_split(start, end, &task.centroid_bounds);
+            return self.split_at(start, mid, end);
+        }
+        let leaf_cost = task.bounds.area() * count as f32 * C_INTERSECT as f32;
+        match self.best_binned_split(task) {
+            Some(s) if count > MAX_LEAF_SIZE || s.cost < leaf_cost => {
+                let (mid, left_centroids, right_centroids) =
+                    self.partition(start, end, &task.centroid_bounds, &s);
+                Split::Inner {
+                    mid,
+                    left: (s.left_bounds, left_centroids),
+                    right: (s.right_bounds, right_centroids),
+                }
+            }
+            Some(_) => Split::Leaf,
+            // All centroids equal: no spatial criterion left, split the index range.
+            None if count > MAX_LEAF_SIZE => self.split_at(start, start + count / 2, end),
+            None => Split::Leaf,
+        }
+    }
+
+    fn best_binned_split(&self, task: &Task) -> Option<BinnedSplit> {
+        let cb = &task.centroid_bounds;
+        let ext = cb.extent();
+        if ext.max_element() <= 0.0 {
+            return None;
+        }
+        let cmin = cb.min;
+        let scale = Vec3A::select(
+            ext.cmpgt(Vec3A::ZERO),
+            Vec3A::splat(BINS as f32) / ext,
+            Vec3A::ZERO,
+        );
+        let last = UVec3::splat(BINS as u32 - 1);
+        let mut bins = [[Bin::EMPTY; BINS]; 3];
+        for &i in &self.order[task.start..task.end] {
+            let i = i as usize;
+            // Lane-wise the same arithmetic as `bin_index`.
+            let k = ((self.centroids[i] - cmin) * scale).as_uvec3().min(last);
+            let b = &self.tri_bounds[i];
+            for (axis, bins) in bins.iter_mut().enumerate() {
+                let bin = &mut bins[k[axis] as usize];
+                bin.bounds = bin.bounds.union(b);
+                bin.count += 1;
+            }
+        }
+        let traversal = C_TRAVERSAL as f32 * task.bounds.area();
+        let c_i = C_INTERSECT as f32;
+        let mut best: Option<(usize, usize, f32, usize)> = None;
+        for (axis, bins) in bins.iter().enumerate() {
+            if ext[axis] <= 0.0 {
+                continue;
+            }
+            // right_area[k], right_count[k]: bins k.. on the right.
+            let mut right_area = [0f32; BINS];
+            let mut right_count = [0usize; BINS];
+            let mut acc = Box3::EMPTY;
+            let mut cnt = 0usize;
+            for k in (1..BINS).rev() {
+                acc = acc.union(&bins[k].bounds);
+                cnt += bins[k].count;
+                right_area[k] = acc.area();
+                right_count[k] = cnt;
+            }
+            let mut acc = Box3::EMPTY;
+            let mut cnt = 0usize;
+            for k in 1..BINS {
+                acc = acc.union(&bins[k - 1].bounds);
+                cnt += bins[k - 1].count;
+                let n_right = right_count[k];
+                if cnt == 0 || n_right == 0 {
+                    continue;
+                }
+                let cost =
+                    traversal + c_i * (acc.area() * cnt as f32 + right_area[k] * n_right as f32);
+                if best.is_none_or(|b| cost < b.2) {
+                    best = Some((axis, k, cost, cnt));
+                }
+            }
+        }
+        let (axis, bin, cost, left_count) = best?;
+        let side = |range: std::ops::Range<usize>| {
+            bins[axis][range]
+                .iter()
+                .fold(Box3::EMPTY, |acc, b| acc.union(&b.bounds))
+        };
+        Some(BinnedSplit {
+            axis,
+            bin,
+            cost,
+            left_count,
+            left_bounds: side(0..bin),
+            right_bounds: side(bin..BINS),
+        })
+    }
+
+    /// Partitions `order[start..end]` by the split's bin; returns the split position and
+    /// the centroid bounds of both sides.
+    fn partition(
+        &mut self,
+        start: usize,
+        end: usize,
+        cb: &Box3,
+        s: &BinnedSplit,
+    ) -> (usize, Box3, Box3) {
+        let ext = cb.extent()[s.axis];
+        let cmin = cb.min[s.axis];
+        let scale = BINS as f32 / ext;
+        let mut left = Box3::EMPTY;
+        let mut right = Box3::EMPTY;
+        let (mut i, mut j) = (start, end);
+        while i < j {
+            let c = self.centroids[self.order[i] as usize];
+            if bin_index(c[s.axis], cmin, scale) < s.bin {
+                left.grow(c);
+                i += 1;
+            } else {
+                right.grow(c);
+                j -= 1;
+                self.order.swap(i, j);
+            }
+        }
+        debug_assert_eq!(i - start, s.left_count);
+        (i, left, right)
+    }
+
+    /// Object median along the axis of largest centroid extent.
+    fn median_split(&mut self, start: usize, end: usize, cb: &Box3) -> usize {
+        let mid = start + (end - start) / 2;
+        let ext = cb.extent();
+        if ext.max_element() <= 0.0 {
+            return mid;
+        }
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
+        let centroids = &self.centroids;
+        self.order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+            centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
+        });
+        mid
+    }
+}
+
+#[cfg(test)]
+#[path = "bvh_tests.rs"]
+mod tests;

@@ -1,0 +1,1012 @@
+//! glTF 2.0 import (.gltf with external or `data:` buffers, and .glb) into a world-space [`Scene`].
+//!
+//! The file is untrusted input: every accessor and buffer view is checked against the real
+//! buffer lengths before a byte is read, indices are range-checked, and a panic anywhere in the
+//! parser is turned into an error. Every error message starts with the file's name.
+//! Materials map onto [`BsdfKind`] as DESIGN.md ("Materials") describes.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+
+use anyhow::anyhow;
+use glam::{Mat3, Mat4, Quat, Vec3, Vec4};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::json::validation::{Checked, Validate};
+use gltf::mesh::{Mode, Semantic};
+
+use super::{Aabb, BsdfKind, Camera, Material, PunctualLight, Scene, Triangle};
+
+/// Extensions this importer understands (all others are ignored with a warning, or rejected
+/// when required).
+const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_materials_volume",
+    "KHR_materials_specular",
+    "KHR_lights_punctual",
+];
+
+/// Vertical field of view of the camera made up when the file has none.
+const AUTO_YFOV: f32 = 0.69;
+/// Upper bound on node instances visited, against pathological hierarchies.
+const MAX_NODE_INSTANCES: usize = 1 << 22;
+/// Upper bound on the element count of an accessor without a buffer view (all zeros).
+const MAX_ZERO_ACCESSOR: usize = 1 << 24;
+
+/// Options for [`load_gltf`] and [`load_gltf_from_memory`].
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// Pick the perspective camera with this camera name or node name.
+    pub camera: Option<String>,
+    /// Constant environment radiance, copied to [`Scene::background`].
+    pub background: Option<Vec3>,
+}
+
+/// Loads .gltf (+ external .bin, data: URIs) or .glb from disk.
+pub fn load_gltf(path: &Path, opts: &LoadOptions) -> anyhow::Result<Scene> {
+    let label = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| anyhow!("{label}: cannot read the file: {e}"))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let resolve = move |uri: &str| -> Result<Vec<u8>, String> {
+        let file = dir.join(uri);
+        std::fs::read(&file).map_err(|e| format!("cannot read '{uri}' ({}): {e}", file.display()))
+    };
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| label.clone());
+    load_guarded(&label, name, &bytes, &resolve, opts)
+}
+
+/// Loads from memory: `name` is used in error messages and Scene::name; `resolve(uri)` returns
+/// the bytes of an external buffer URI (None = missing). Used to embed the default scene in the
+/// binary with include_bytes!.
+pub fn load_gltf_from_memory(
+    name: &str,
+    bytes: &[u8],
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    opts: &LoadOptions,
+) -> anyhow::Result<Scene> {
+    let resolve =
+        |uri: &str| resolve(uri).ok_or_else(|| format!("external buffer '{uri}' not found"));
+    load_guarded(name, name.to_string(), bytes, &resolve, opts)
+}
+
+type Res<T> = Result<T, String>;
+type Resolver<'a> = dyn Fn(&str) -> Res<Vec<u8>> + 'a;
+
+thread_local! {
+    static QUIET_PANICS: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Installs (once) a panic hook that stays silent on threads that are inside an import, and
+/// defers to the previous hook everywhere else.
+fn install_quiet_panic_hook() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if QUIET_PANICS.with(Cell::get) {
+                log::debug!("panic inside the glTF importer: {info}");
+            } else {
+                previous(info);
+            }
+        }));
+    });
+}
+
+fn load_guarded(
+    label: &str,
+    name: String,
+    bytes: &[u8],
+    resolve: &Resolver,
+    opts: &LoadOptions,
+) -> anyhow::Result<Scene> {
+    install_quiet_panic_hook();
+    let was_quiet = QUIET_PANICS.with(|q| q.replace(true));
+    let result = catch_unwind(AssertUnwindSafe(|| load(label, name, bytes, resolve, opts)));
+    QUIET_PANICS.with(|q| q.set(was_quiet));
+    match result {
+        Ok(Ok(scene)) => Ok(scene),
+        Ok(Err(msg)) => Err(anyhow!("{label}: {msg}")),
+        Err(_) => Err(anyhow!("{label}: internal error while reading the file")),
+    }
+}
+
+fn load(
+    label: &str,
+    name: String,
+    bytes: &[u8],
+    resolve: &Resolver,
+    opts: &LoadOptions,
+) -> Res<Scene> {
+    let (doc, blob) = parse_document(label, bytes)?;
+    let buffers = load_buffers(&doc, blob, resolve)?;
+    let camera = Camera {
+        name: String::new(),
+        camera_to_world: Mat4::IDENTITY,
+        yfov: AUTO_YFOV,
+    };
+    let scene = Scene {
+        name,
+        positions: Vec::new(),
+        normals: Vec::new(),
+        triangles: Vec::new(),
+        materials: Vec::new(),
+        lights: Vec::new(),
+        camera,
+        background: opts.background,
+        bounds: Aabb::EMPTY,
+    };
+    let mut imp = Importer {
+        label,
+        doc: &doc,
+        buffers,
+        s: scene,
+        default_material: None,
+        cameras: Vec::new(),
+        range_warned: false,
+    };
+    imp.convert_materials()?;
+    imp.walk_nodes()?;
+    if imp.s.triangles.is_empty() {
+        return Err("no triangles in the scene".into());
+    }
+    imp.s.bounds = imp.s.positions.iter().fold(Aabb::EMPTY, |mut b, &p| {
+        b.grow(p);
+        b
+    });
+    imp.s.camera = imp.pick_camera(opts.camera.as_deref())?;
+    Ok(imp.s)
+}
+
+/// Parses the JSON (or GLB container), checks the required extensions, validates the document.
+fn parse_document(label: &str, bytes: &[u8]) -> Res<(gltf::Document, Option<Vec<u8>>)> {
+    if bytes.starts_with(b"glTF") {
+        // The gltf crate subtracts before it checks; check the header ourselves.
+        let field = |o: usize| {
+            bytes
+                .get(o..o + 4)
+                .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        };
+        match (field(4), field(8)) {
+            (Some(2), Some(len)) if len >= 20 && len as usize <= bytes.len() => {}
+            (Some(2), Some(len)) => {
+                return Err(format!(
+                    "GLB header declares {len} bytes but the file has {} bytes",
+                    bytes.len()
+                ));
+            }
+            (Some(v), _) => return Err(format!("GLB version {v} is not supported (only 2)")),
+            _ => return Err("truncated GLB header".into()),
+        }
+    }
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| format!("cannot parse the file as glTF: {e}"))?;
+    let blob = gltf.blob;
+    let mut root = gltf.document.into_json();
+    let required = std::mem::take(&mut root.extensions_required);
+    for ext in &required {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            return Err(format!(
+                "required extension '{ext}' is not supported (supported: {})",
+                SUPPORTED_EXTENSIONS.join(", ")
+            ));
+        }
+    }
+    for ext in &root.extensions_used {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            log::warn!("{label}: extension '{ext}' is not supported and is ignored");
+        }
+    }
+    // gltf-json's validation indexes the POSITION accessor without checking it exists.
+    for (mi, mesh) in root.meshes.iter().enumerate() {
+        for (pi, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(a) = prim
+                .attributes
+                .values()
+                .find(|a| a.value() >= root.accessors.len())
+            {
+                let mesh = quoted(mesh.name.as_deref(), "mesh", mi);
+                return Err(format!(
+                    "{mesh} primitive {pi}: accessor {} does not exist",
+                    a.value()
+                ));
+            }
+        }
+    }
+    let mut errors = Vec::new();
+    root.validate(&root, gltf::json::Path::new, &mut |path, err| {
+        let path = path().to_string();
+        // Tolerate POSITION accessors without min/max: we compute the bounds ourselves.
+        let missing_bounds = matches!(err, gltf::json::validation::Error::Missing)
+            && (path.ends_with(".min") || path.ends_with(".max"));
+        if !missing_bounds {
+            errors.push(format!("{path}: {err}"));
+        }
+    });
+    if !errors.is_empty() {
+        errors.truncate(8);
+        return Err(format!("invalid glTF: {}", errors.join("; ")));
+    }
+    Ok((gltf::Document::from_json_without_validation(root), blob))
+}
+
+fn buffer_label(b: &gltf::Buffer) -> String {
+    match b.name() {
+        Some(n) => format!("buffer {} ('{n}')", b.index()),
+        None => format!("buffer {}", b.index()),
+    }
+}
+
+fn load_buffers(
+    doc: &gltf::Document,
+    blob: Option<Vec<u8>>,
+    resolve: &Resolver,
+) -> Res<Vec<Vec<u8>>> {
+    let mut out = Vec::new();
+    for b in doc.buffers() {
+        let what = buffer_label(&b);
+        let mut data = match b.source() {
+            gltf::buffer::Source::Bin => blob
+                .clone()
+                .ok_or_else(|| format!("{what} has no uri and the file has no GLB BIN chunk"))?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                decode_data_uri(uri).map_err(|e| format!("{what}: bad data: URI: {e}"))?
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                resolve(&percent_decode(uri)).map_err(|e| format!("{what}: {e}"))?
+            }
+        };
+        if data.len() < b.length() {
+            return Err(format!(
+                "{what} declares byteLength {} but only {} bytes are available (truncated?)",
+                b.length(),
+                data.len()
+            ));
+        }
+        data.truncate(b.length());
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Decodes `data:[<mediatype>][;base64],<data>`.
+fn decode_data_uri(uri: &str) -> Res<Vec<u8>> {
+    let (header, payload) = uri["data:".len()..]
+        .split_once(',')
+        .ok_or("no ',' after the media type")?;
+    if header.ends_with(";base64") {
+        base64_decode(payload)
+    } else {
+        Ok(percent_decode(payload).into_bytes())
+    }
+}
+
+/// Standard (and URL-safe) base64, padding optional, whitespace ignored.
+fn base64_decode(s: &str) -> Res<Vec<u8>> {
+    let mut out = Vec::with_capacity(s.len() / 4 * 3);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for (i, c) in s.bytes().enumerate() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' => break,
+            b' ' | b'\n' | b'\r' | b'\t' => continue,
+            _ => return Err(format!("invalid base64 character {:?} at {i}", c as char)),
+        };
+        acc = (acc << 6) | u32::from(v);
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    Ok(out)
+}
+
+/// Decodes `%XX` escapes (invalid escapes are kept as they are).
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && let (Some(h), Some(l)) = (
+                b.get(i + 1).and_then(|&c| hex(c)),
+                b.get(i + 2).and_then(|&c| hex(c)),
+            )
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn quoted(name: Option<&str>, kind: &str, index: usize) -> String {
+    match name {
+        Some(n) => format!("{kind} '{n}'"),
+        None => format!("{kind} {index}"),
+    }
+}
+
+fn component_size(dt: DataType) -> usize {
+    match dt {
+        DataType::I8 | DataType::U8 => 1,
+        DataType::I16 | DataType::U16 => 2,
+        DataType::U32 | DataType::F32 => 4,
+    }
+}
+
+/// One component as f32, normalised per the glTF rules when `normalized`.
+fn read_float(b: &[u8], dt: DataType, normalized: bool) -> f32 {
+    let (v, max) = match dt {
+        DataType::F32 => return f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        DataType::U8 => (f32::from(b[0]), 255.0),
+        DataType::I8 => (f32::from(b[0] as i8), 127.0),
+        DataType::U16 => (f32::from(u16::from_le_bytes([b[0], b[1]])), 65535.0),
+        DataType::I16 => (f32::from(i16::from_le_bytes([b[0], b[1]])), 32767.0),
+        DataType::U32 => (read_uint(b) as f32, u32::MAX as f32),
+    };
+    if normalized { (v / max).max(-1.0) } else { v }
+}
+
+fn read_uint(b: &[u8]) -> u32 {
+    match b.len() {
+        1 => u32::from(b[0]),
+        2 => u32::from(u16::from_le_bytes([b[0], b[1]])),
+        _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+    }
+}
+
+/// Checks that `count` elements of `elem` bytes, `stride` apart, starting at `offset`, fit in
+/// `len` bytes.
+fn check_range(offset: usize, stride: usize, elem: usize, count: usize, len: usize) -> Res<()> {
+    if count == 0 {
+        return Ok(());
+    }
+    let end = stride
+        .checked_mul(count - 1)
+        .and_then(|x| x.checked_add(offset))
+        .and_then(|x| x.checked_add(elem));
+    match end {
+        Some(end) if end <= len => Ok(()),
+        Some(end) => Err(format!(
+            "needs bytes {offset}..{end} but only {len} are available"
+        )),
+        None => Err("byte range overflows".into()),
+    }
+}
+
+struct CameraCandidate {
+    camera_name: Option<String>,
+    node_name: Option<String>,
+    label: String,
+    world: Mat4,
+    yfov: f32,
+}
+
+struct Importer<'a> {
+    label: &'a str,
+    doc: &'a gltf::Document,
+    buffers: Vec<Vec<u8>>,
+    /// The scene being filled (camera and bounds are set last).
+    s: Scene,
+    default_material: Option<u32>,
+    cameras: Vec<CameraCandidate>,
+    range_warned: bool,
+}
+
+impl Importer<'_> {
+    /// The bytes of a buffer view, checked against its buffer.
+    fn view_bytes(&self, view: &gltf::buffer::View) -> Res<&[u8]> {
+        let buf = &self.buffers[view.buffer().index()];
+        check_range(view.offset(), 0, view.length(), 1, buf.len()).map_err(|e| {
+            format!(
+                "bufferView {} (buffer {}): {e}",
+                view.index(),
+                view.buffer().index()
+            )
+        })?;
+        Ok(&buf[view.offset()..view.offset() + view.length()])
+    }
+
+    /// Reads all elements of an accessor (dense part, then sparse substitutions), after checking
+    /// every byte range. `decode` gets exactly `accessor.size()` bytes.
+    fn read_accessor<T: Copy>(
+        &self,
+        acc: &gltf::Accessor,
+        what: &str,
+        zero: T,
+        decode: &dyn Fn(&[u8]) -> T,
+    ) -> Res<Vec<T>> {
+        let ctx = format!("accessor {} ({what})", acc.index());
+        let elem = acc.size();
+        let count = acc.count();
+        let mut out = match acc.view() {
+            None if count > MAX_ZERO_ACCESSOR => {
+                return Err(format!("{ctx}: {count} elements without a bufferView"));
+            }
+            None => vec![zero; count],
+            Some(view) => {
+                let data = self.view_bytes(&view).map_err(|e| format!("{ctx}: {e}"))?;
+                let stride = view.stride().unwrap_or(elem);
+                if stride < elem {
+                    return Err(format!(
+                        "{ctx}: byteStride {stride} is smaller than the element size {elem}"
+                    ));
+                }
+                let off = acc.offset();
+                check_range(off, stride, elem, count, data.len())
+                    .map_err(|e| format!("{ctx}: bufferView {}: {e}", view.index()))?;
+                (0..count)
+                    .map(|i| decode(&data[off + i * stride..off + i * stride + elem]))
+                    .collect()
+            }
+        };
+        if let Some(sparse) = &self.doc.as_json().accessors[acc.index()].sparse {
+            let n = sparse.count.0 as usize;
+            let isize = match sparse.indices.component_type {
+                Checked::Valid(t) => component_size(t.0),
+                Checked::Invalid => return Err(format!("{ctx}: invalid sparse index type")),
+            };
+            let view = |i: usize| {
+                self.doc
+                    .views()
+                    .nth(i)
+                    .ok_or_else(|| format!("{ctx}: sparse bufferView {i} does not exist"))
+            };
+            let idata = self.view_bytes(&view(sparse.indices.buffer_view.value())?)?;
+            let vdata = self.view_bytes(&view(sparse.values.buffer_view.value())?)?;
+            let (ioff, voff) = (
+                sparse.indices.byte_offset.0 as usize,
+                sparse.values.byte_offset.0 as usize,
+            );
+            check_range(ioff, isize, isize, n, idata.len())
+                .and_then(|_| check_range(voff, elem, elem, n, vdata.len()))
+                .map_err(|e| format!("{ctx}: sparse data: {e}"))?;
+            for k in 0..n {
+                let i = read_uint(&idata[ioff + k * isize..ioff + (k + 1) * isize]) as usize;
+                let slot = out.get_mut(i).ok_or_else(|| {
+                    format!("{ctx}: sparse index {i} out of range ({count} elements)")
+                })?;
+                *slot = decode(&vdata[voff + k * elem..voff + (k + 1) * elem]);
+            }
+        }
+        Ok(out)
+    }
+
+    fn read_vec3s(&self, acc: &gltf::Accessor, what: &str) -> Res<Vec<Vec3>> {
+        if acc.dimensions() != Dimensions::Vec3 {
+            return Err(format!(
+                "accessor {} ({what}): type {:?}, expected VEC3",
+                acc.index(),
+                acc.dimensions()
+            ));
+        }
+        let (dt, norm) = (acc.data_type(), acc.normalized());
+        let cs = component_size(dt);
+        self.read_accessor(acc, what, Vec3::ZERO, &|b| {
+            Vec3::new(
+                read_float(&b[..cs], dt, norm),
+                read_float(&b[cs..2 * cs], dt, norm),
+                read_float(&b[2 * cs..], dt, norm),
+            )
+        })
+    }
+
+    fn read_indices(&self, acc: &gltf::Accessor, what: &str) -> Res<Vec<u32>> {
+        let dt = acc.data_type();
+        if acc.dimensions() != Dimensions::Scalar
+            || !matches!(dt, DataType::U8 | DataType::U16 | DataType::U32)
+        {
+            return Err(format!(
+                "accessor {} ({what}): indices must be unsigned scalars, found {:?} {dt:?}",
+                acc.index(),
+                acc.dimensions()
+            ));
+        }
+        self.read_accessor(acc, what, 0, &read_uint)
+    }
+
+    /// Converts every glTF material, in order, so glTF material i is Scene::materials[i].
+    fn convert_materials(&mut self) -> Res<()> {
+        let mut textures = BTreeMap::new();
+        for m in self.doc.materials() {
+            let what = quoted(m.name(), "material", m.index().unwrap_or(0));
+            let json = &self.doc.as_json().materials[m.index().unwrap_or(0)];
+            for kind in texture_keys(&serde_json::to_value(json).unwrap_or_default()) {
+                textures.entry(kind).or_insert_with(|| what.clone());
+            }
+            let material = convert_material(&m, &what, self.label)?;
+            self.s.materials.push(material);
+        }
+        for (kind, material) in textures {
+            log::warn!(
+                "{}: {kind} (first used by {material}) is ignored: textures are not supported yet",
+                self.label
+            );
+        }
+        Ok(())
+    }
+
+    /// The glTF default material (metallic 1, roughness 1, white), added once when first used.
+    fn default_material(&mut self) -> u32 {
+        *self.default_material.get_or_insert_with(|| {
+            self.s.materials.push(Material {
+                name: "glTF default".into(),
+                kind: BsdfKind::RoughConductor,
+                base_color: Vec3::ONE,
+                roughness: 1.0,
+                ior: 1.5,
+                specular: 1.0,
+                emission: Vec3::ZERO,
+                double_sided: false,
+            });
+            self.s.materials.len() as u32 - 1
+        })
+    }
+
+    /// Walks the scene's node trees (pre-order) with world transforms parent * child.
+    fn walk_nodes(&mut self) -> Res<()> {
+        let nodes: Vec<gltf::Node> = self.doc.nodes().collect();
+        let mut parents = vec![0u32; nodes.len()];
+        for n in &nodes {
+            for c in n.children() {
+                parents[c.index()] += 1;
+                if parents[c.index()] > 1 {
+                    let what = quoted(c.name(), "node", c.index());
+                    return Err(format!("{what} has more than one parent"));
+                }
+            }
+        }
+        let roots: Vec<usize> = match self
+            .doc
+            .default_scene()
+            .or_else(|| self.doc.scenes().next())
+        {
+            Some(s) => s.nodes().map(|n| n.index()).collect(),
+            None => (0..nodes.len()).filter(|&i| parents[i] == 0).collect(),
+        };
+        enum Step {
+            Enter(usize, Mat4),
+            Exit(usize),
+        }
+        let mut on_path = vec![false; nodes.len()];
+        let mut stack: Vec<Step> = roots
+            .iter()
+            .rev()
+            .map(|&i| Step::Enter(i, Mat4::IDENTITY))
+            .collect();
+        let mut visited = 0usize;
+        while let Some(step) = stack.pop() {
+            let (i, parent) = match step {
+                Step::Exit(i) => {
+                    on_path[i] = false;
+                    continue;
+                }
+                Step::Enter(i, parent) => (i, parent),
+            };
+            let node = &nodes[i];
+            let what = quoted(node.name(), "node", i);
+            if on_path[i] {
+                return Err(format!("{what}: the node hierarchy has a cycle"));
+            }
+            visited += 1;
+            if visited > MAX_NODE_INSTANCES {
+                return Err("the node hierarchy is too large".into());
+            }
+            let world = parent * local_transform(node);
+            if !world.is_finite() {
+                return Err(format!("{what}: the world transform is not finite"));
+            }
+            if let Some(mesh) = node.mesh() {
+                self.add_mesh(&mesh, world, &what)?;
+            }
+            if let Some(light) = node.light() {
+                self.add_light(&light, world, &what)?;
+            }
+            if let Some(cam) = node.camera() {
+                self.add_camera(&cam, node, world, &what)?;
+            }
+            on_path[i] = true;
+            stack.push(Step::Exit(i));
+            let children: Vec<usize> = node.children().map(|c| c.index()).collect();
+            stack.extend(children.into_iter().rev().map(|c| Step::Enter(c, world)));
+        }
+        Ok(())
+    }
+
+    fn add_mesh(&mut self, mesh: &gltf::Mesh, world: Mat4, node: &str) -> Res<()> {
+        let mesh_name = quoted(mesh.name(), "mesh", mesh.index());
+        let linear = Mat3::from_mat4(world);
+        let flip = linear.determinant() < 0.0;
+        let normal_matrix = linear.inverse().transpose();
+        for (pi, prim) in mesh.primitives().enumerate() {
+            let here = format!("{mesh_name} primitive {pi}");
+            if prim.mode() != Mode::Triangles {
+                return Err(format!(
+                    "{here} (in {node}): mode {:?} is not supported (only Triangles)",
+                    prim.mode()
+                ));
+            }
+            let pos_acc = prim
+                .get(&Semantic::Positions)
+                .ok_or_else(|| format!("{here}: no POSITION attribute"))?;
+            let local = self.read_vec3s(&pos_acc, &format!("POSITION of {here}"))?;
+            if let Some((v, p)) = local.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+                return Err(format!(
+                    "accessor {} (POSITION of {here}): vertex {v} is not finite ({p})",
+                    pos_acc.index()
+                ));
+            }
+            let nverts = local.len();
+            let normals = match prim.get(&Semantic::Normals) {
+                Some(acc) => {
+                    let n = self.read_vec3s(&acc, &format!("NORMAL of {here}"))?;
+                    if n.len() != nverts {
+                        return Err(format!(
+                            "accessor {} (NORMAL of {here}): {} normals for {nverts} positions",
+                            acc.index(),
+                            n.len()
+                        ));
+                    }
+                    Some(n)
+                }
+                None => None,
+            };
+            let mut indices = match prim.indices() {
+                Some(acc) => {
+                    let what = format!("indices of {here}");
+                    let idx = self.read_indices(&acc, &what)?;
+                    if let Some(&bad) = idx.iter().find(|&&i| i as usize >= nverts) {
+                        return Err(format!(
+                            "accessor {} ({what}): index {bad} out of range ({nverts} vertices)",
+                            acc.index()
+                        ));
+                    }
+                    idx
+                }
+                None => (0..nverts as u32).collect(),
+            };
+            if !indices.len().is_multiple_of(3) {
+                log::warn!(
+                    "{}: {here}: {} indices is not a multiple of 3; the last ones are ignored",
+                    self.label,
+                    indices.len()
+                );
+                indices.truncate(indices.len() / 3 * 3);
+            }
+            if flip {
+                indices.chunks_exact_mut(3).for_each(|t| t.swap(1, 2));
+            }
+            let material = match prim.material().index() {
+                Some(m) => m as u32,
+                None => self.default_material(),
+            };
+            let mut pos: Vec<Vec3> = local.iter().map(|&p| world.transform_point3(p)).collect();
+            if let Some(v) = pos.iter().position(|p| !p.is_finite()) {
+                return Err(format!(
+                    "{here} (in {node}): vertex {v} is not finite in world space"
+                ));
+            }
+            // World normals; None where missing, zero or not finite (fixed from the faces below).
+            let nrm: Vec<Option<Vec3>> = match normals {
+                Some(n) => n
+                    .iter()
+                    .map(|&n| (normal_matrix * n).try_normalize())
+                    .collect(),
+                None => {
+                    // Flat normals: one vertex per triangle corner.
+                    pos = indices.iter().map(|&i| pos[i as usize]).collect();
+                    indices = (0..pos.len() as u32).collect();
+                    vec![None; pos.len()]
+                }
+            };
+            let base = self.s.positions.len();
+            if base + pos.len() > u32::MAX as usize {
+                return Err(format!("{here}: more than 2^32 vertices in the scene"));
+            }
+            let mut face_sum = vec![Vec3::ZERO; pos.len()];
+            let any_missing = nrm.iter().any(Option::is_none);
+            for t in indices.chunks_exact(3) {
+                let t = [t[0], t[1], t[2]];
+                if any_missing {
+                    let [a, b, c] = t.map(|i| pos[i as usize]);
+                    let face = (b - a).cross(c - a);
+                    t.iter().for_each(|&i| face_sum[i as usize] += face);
+                }
+                let indices = t.map(|i| base as u32 + i);
+                self.s.triangles.push(Triangle { indices, material });
+            }
+            let fixed = |(n, f): (Option<Vec3>, &Vec3)| {
+                n.unwrap_or_else(|| f.try_normalize().unwrap_or(Vec3::Z))
+            };
+            self.s
+                .normals
+                .extend(nrm.into_iter().zip(&face_sum).map(fixed));
+            self.s.positions.extend_from_slice(&pos);
+        }
+        Ok(())
+    }
+
+    fn add_light(
+        &mut self,
+        light: &gltf::khr_lights_punctual::Light,
+        world: Mat4,
+        node: &str,
+    ) -> Res<()> {
+        use gltf::khr_lights_punctual::Kind;
+        let what = format!(
+            "{} (on {node})",
+            quoted(light.name(), "light", light.index())
+        );
+        let color = Vec3::from(light.color());
+        let power = color * light.intensity();
+        if !power.is_finite() || color.min_element() < 0.0 || light.intensity() < 0.0 {
+            return Err(format!(
+                "{what}: color and intensity must be finite and non-negative"
+            ));
+        }
+        if light.range().is_some() && !self.range_warned {
+            self.range_warned = true;
+            log::warn!(
+                "{}: {what}: the light range is ignored (lights have no cutoff)",
+                self.label
+            );
+        }
+        let position = world.w_axis.truncate();
+        let direction = world
+            .transform_vector3(Vec3::NEG_Z)
+            .try_normalize()
+            .ok_or_else(|| format!("{what}: degenerate node transform"))?;
+        self.s.lights.push(match light.kind() {
+            Kind::Point => PunctualLight::Point {
+                position,
+                intensity: power,
+            },
+            Kind::Directional => PunctualLight::Directional {
+                direction,
+                irradiance: power,
+            },
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                let outer = outer_cone_angle;
+                if !(outer.is_finite() && inner_cone_angle.is_finite() && outer > 0.0) {
+                    return Err(format!("{what}: invalid spot cone angles"));
+                }
+                let outer = outer.min(std::f32::consts::FRAC_PI_2);
+                let mut inner = inner_cone_angle.max(0.0);
+                if inner > outer {
+                    log::warn!(
+                        "{}: {what}: innerConeAngle {inner} > outerConeAngle {outer}; clamped",
+                        self.label
+                    );
+                    inner = outer;
+                }
+                PunctualLight::Spot {
+                    position,
+                    direction,
+                    intensity: power,
+                    cos_inner: inner.cos(),
+                    cos_outer: outer.cos(),
+                }
+            }
+        });
+        Ok(())
+    }
+
+    fn add_camera(
+        &mut self,
+        cam: &gltf::Camera,
+        node: &gltf::Node,
+        world: Mat4,
+        what: &str,
+    ) -> Res<()> {
+        let label = quoted(cam.name(), "camera", cam.index());
+        match cam.projection() {
+            gltf::camera::Projection::Orthographic(_) => {
+                log::warn!("{}: {label} on {what} is orthographic; skipped", self.label);
+            }
+            gltf::camera::Projection::Perspective(p) => {
+                let yfov = p.yfov();
+                if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+                    return Err(format!("{label} on {what}: yfov {yfov} must be in (0, pi)"));
+                }
+                self.cameras.push(CameraCandidate {
+                    camera_name: cam.name().map(str::to_string),
+                    node_name: node.name().map(str::to_string),
+                    label: format!("{label} on {what}"),
+                    world,
+                    yfov,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn pick_camera(&self, wanted: Option<&str>) -> Res<Camera> {
+        let bounds = &self.s.bounds;
+        let chosen = match wanted {
+            Some(name) => {
+                let is = |s: &Option<String>| s.as_deref() == Some(name);
+                let found = self
+                    .cameras
+                    .iter()
+                    .find(|c| is(&c.camera_name) || is(&c.node_name));
+                if found.is_none() {
+                    let available: Vec<&str> =
+                        self.cameras.iter().map(|c| c.label.as_str()).collect();
+                    let list = if available.is_empty() {
+                        "the file has no perspective camera".to_string()
+                    } else {
+                        format!("available: {}", available.join(", "))
+                    };
+                    return Err(format!("camera '{name}' not found ({list})"));
+                }
+                found
+            }
+            None => self.cameras.first(),
+        };
+        let Some(c) = chosen else {
+            log::warn!(
+                "{}: no perspective camera; framing the scene bounds",
+                self.label
+            );
+            let radius = (0.5 * bounds.extent().length()).max(1e-3);
+            let distance = radius / (0.5 * AUTO_YFOV).sin();
+            let eye = bounds.center() + Vec3::Z * distance;
+            return Ok(Camera {
+                name: "auto".into(),
+                camera_to_world: Mat4::from_translation(eye),
+                yfov: AUTO_YFOV,
+            });
+        };
+        // Remove scale (and shear): Gram-Schmidt from the viewing axis, then the up axis.
+        let (x, y, z) = (
+            c.world.x_axis.truncate(),
+            c.world.y_axis.truncate(),
+            c.world.z_axis.truncate(),
+        );
+        let degenerate = || format!("{}: degenerate camera transform", c.label);
+        let z = z.try_normalize().ok_or_else(degenerate)?;
+        let y = (y - y.dot(z) * z)
+            .try_normalize()
+            .or_else(|| z.cross(x).try_normalize())
+            .ok_or_else(degenerate)?;
+        let x = y.cross(z);
+        let t = c.world.w_axis;
+        Ok(Camera {
+            name: c
+                .camera_name
+                .clone()
+                .or_else(|| c.node_name.clone())
+                .unwrap_or_else(|| "camera".into()),
+            camera_to_world: Mat4::from_cols(
+                x.extend(0.0),
+                y.extend(0.0),
+                z.extend(0.0),
+                Vec4::new(t.x, t.y, t.z, 1.0),
+            ),
+            yfov: c.yfov,
+        })
+    }
+}
+
+/// The names of all texture references ("baseColorTexture", "normalTexture", ...) in a
+/// material's JSON, extensions included.
+fn texture_keys(v: &serde_json::Value) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(obj) = v.as_object() {
+        for (k, v) in obj {
+            if k.ends_with("Texture") && v.is_object() {
+                out.push(k.clone());
+            }
+            out.extend(texture_keys(v));
+        }
+    }
+    out
+}
+
+/// Maps one glTF material onto a BSDF (DESIGN.md, "Materials").
+fn convert_material(m: &gltf::Material, what: &str, label: &str) -> Res<Material> {
+    let pbr = m.pbr_metallic_roughness();
+    let bc = pbr.base_color_factor();
+    let metallic = pbr.metallic_factor();
+    let roughness = pbr.roughness_factor();
+    let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
+    let mut ior = m.ior().unwrap_or(1.5);
+    let specular = m.specular().map_or(1.0, |s| s.specular_factor());
+    let strength = m.emissive_strength().unwrap_or(1.0);
+    let emission = Vec3::from(m.emissive_factor()) * strength;
+    let factors = [
+        bc[0],
+        bc[1],
+        bc[2],
+        metallic,
+        roughness,
+        transmission,
+        ior,
+        specular,
+    ];
+    if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() {
+        return Err(format!("{what}: a factor is not finite"));
+    }
+    if ior < 1.0 {
+        log::warn!("{label}: {what}: ior {ior} is below 1, using 1.5");
+        ior = 1.5;
+    }
+    let fractional = |v: f32| v > 0.0 && v < 1.0;
+    let mut rounded = Vec::new();
+    if fractional(metallic) {
+        rounded.push(format!(
+            "metallic {metallic} to {}",
+            u8::from(metallic >= 0.5)
+        ));
+    }
+    if fractional(transmission) {
+        let to = u8::from(transmission >= 0.5);
+        rounded.push(format!("transmission {transmission} to {to}"));
+    }
+    if !rounded.is_empty() {
+        let rounded = rounded.join(" and ");
+        log::warn!("{label}: {what}: rounded {rounded} (only 0 or 1 are supported)");
+    }
+    let roughness = roughness.clamp(0.0, 1.0);
+    let kind = match () {
+        _ if metallic >= 0.5 && roughness < 1e-3 => BsdfKind::SmoothConductor,
+        _ if metallic >= 0.5 => BsdfKind::RoughConductor,
+        _ if transmission >= 0.5 && m.volume().is_some() => BsdfKind::SmoothDielectric,
+        _ if transmission >= 0.5 => BsdfKind::ThinDielectric,
+        _ if specular == 0.0 => BsdfKind::Lambert,
+        _ => BsdfKind::Plastic,
+    };
+    Ok(Material {
+        name: m.name().map_or_else(|| what.to_string(), str::to_string),
+        kind,
+        base_color: Vec3::new(bc[0], bc[1], bc[2]).clamp(Vec3::ZERO, Vec3::ONE),
+        roughness,
+        ior,
+        specular: specular.max(0.0),
+        emission: emission.max(Vec3::ZERO),
+        double_sided: m.double_sided(),
+    })
+}
+
+/// The node's local transform; a non-unit quaternion is normalised (zero -> identity).
+fn local_transform(node: &gltf::Node) -> Mat4 {
+    match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => Mat4::from_cols_array_2d(&matrix),
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => {
+            let q = Quat::from_array(rotation);
+            let q = if q.length_squared() > 0.0 {
+                q.normalize()
+            } else {
+                Quat::IDENTITY
+            };
+            Mat4::from_scale_rotation_translation(scale.into(), q, translation.into())
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "gltf_import_tests.rs"]
+mod tests;

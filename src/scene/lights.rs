@@ -1,0 +1,146 @@
+//! The light list and its power distribution: emissive triangles, punctual lights and the
+//! constant background, each with the power used to pick it (DESIGN.md, "Lights").
+//! Zero-area and zero-power emitters are left out of the distribution.
+
+use super::{PunctualLight, Scene};
+use glam::Vec3;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// An emissive triangle (index into `Scene::triangles`).
+    Area {
+        triangle: u32,
+        area: f32,
+        radiance: Vec3,
+        double_sided: bool,
+    },
+    Punctual(PunctualLight),
+    /// A constant environment of this radiance.
+    Background {
+        radiance: Vec3,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightEntry {
+    pub kind: LightKind,
+    /// Luminance of the emitted power in watts (for infinite lights, through the scene's
+    /// bounding disk), which sets the pick probability.
+    pub power: f32,
+    pub pick_probability: f32,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct LightSet {
+    pub lights: Vec<LightEntry>,
+    /// Index of the background in `lights`, if there is one.
+    pub background: Option<usize>,
+    /// Emissive triangles left out because their area is zero (or not finite).
+    pub skipped_degenerate: usize,
+}
+
+fn luminance(c: Vec3) -> f32 {
+    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
+}
+
+/// Integral of the glTF spot falloff over the sphere (see sampling.wgsl).
+pub fn spot_falloff_integral(cos_inner: f32, cos_outer: f32) -> f32 {
+    2.0 * std::f32::consts::PI * ((1.0 - cos_inner) + (cos_inner - cos_outer) / 3.0)
+}
+
+/// Centre and radius of the sphere bounding the scene (for infinite lights).
+pub fn scene_sphere(scene: &Scene) -> (Vec3, f32) {
+    let c = scene.bounds.center();
+    (c, (0.5 * scene.bounds.extent().length()).max(1e-6))
+}
+
+impl LightSet {
+    pub fn build(scene: &Scene) -> LightSet {
+        use std::f32::consts::PI;
+        let mut set = LightSet::default();
+        let (_, radius) = scene_sphere(scene);
+        for (i, tri) in scene.triangles.iter().enumerate() {
+            let m = &scene.materials[tri.material as usize];
+            if !m.is_emissive() {
+                continue;
+            }
+            let [a, b, c] = scene.triangle_positions(i);
+            let area = 0.5 * (b - a).cross(c - a).length();
+            if !(area > 0.0 && area.is_finite()) {
+                set.skipped_degenerate += 1;
+                continue;
+            }
+            let sides = if m.double_sided { 2.0 } else { 1.0 };
+            set.push(
+                LightKind::Area {
+                    triangle: i as u32,
+                    area,
+                    radiance: m.emission,
+                    double_sided: m.double_sided,
+                },
+                luminance(m.emission) * area * PI * sides,
+            );
+        }
+        if set.skipped_degenerate > 0 {
+            log::warn!(
+                "{}: {} emissive triangle(s) have zero area and are left out of the lights",
+                scene.name,
+                set.skipped_degenerate
+            );
+        }
+        for light in &scene.lights {
+            let power = match *light {
+                PunctualLight::Point { intensity, .. } => 4.0 * PI * luminance(intensity),
+                PunctualLight::Spot {
+                    intensity,
+                    cos_inner,
+                    cos_outer,
+                    ..
+                } => luminance(intensity) * spot_falloff_integral(cos_inner, cos_outer),
+                PunctualLight::Directional { irradiance, .. } => {
+                    luminance(irradiance) * PI * radius * radius
+                }
+            };
+            set.push(LightKind::Punctual(*light), power);
+        }
+        if let Some(radiance) = scene.background {
+            let power = luminance(radiance) * 4.0 * PI * PI * radius * radius;
+            if set.push(LightKind::Background { radiance }, power) {
+                set.background = Some(set.lights.len() - 1);
+            }
+        }
+        let total: f64 = set.lights.iter().map(|l| l.power as f64).sum();
+        for l in &mut set.lights {
+            l.pick_probability = (l.power as f64 / total) as f32;
+        }
+        set
+    }
+
+    fn push(&mut self, kind: LightKind, power: f32) -> bool {
+        if power > 0.0 && power.is_finite() {
+            self.lights.push(LightEntry {
+                kind,
+                power,
+                pick_probability: 0.0,
+            });
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Cumulative pick probabilities, n + 1 entries, starting at 0 and ending at exactly 1.
+    pub fn cdf(&self) -> Vec<f32> {
+        let mut cdf = Vec::with_capacity(self.lights.len() + 1);
+        let mut acc = 0.0f64;
+        cdf.push(0.0);
+        for l in &self.lights {
+            acc += l.pick_probability as f64;
+            cdf.push(acc as f32);
+        }
+        if let Some(last) = cdf.last_mut() {
+            *last = 1.0;
+        }
+        cdf
+    }
+}

@@ -1,0 +1,171 @@
+//! CPU scene: what a glTF file describes, in world space, ready to be packed for the GPU.
+//!
+//! This module knows nothing of the GPU. `gltf_import` fills a [`Scene`]; `bvh` builds the
+//! acceleration structure over its triangles; `lights` builds the power distribution.
+
+pub mod builtin;
+pub mod bvh;
+pub mod gltf_import;
+pub mod lights;
+
+use glam::{Mat4, Vec3};
+
+pub use gltf_import::{LoadOptions, load_gltf, load_gltf_from_memory};
+
+/// Axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+
+    pub fn grow(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+
+    pub fn extent(&self) -> Vec3 {
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            self.max - self.min
+        }
+    }
+
+    pub fn center(&self) -> Vec3 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// Surface area (0 for an empty box).
+    pub fn area(&self) -> f32 {
+        let e = self.extent();
+        2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
+    }
+}
+
+/// One triangle: three indices into [`Scene::positions`] / [`Scene::normals`], and a material.
+/// The winding (counter-clockwise seen from the front) is already corrected for transforms
+/// with a negative determinant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Triangle {
+    pub indices: [u32; 3],
+    pub material: u32,
+}
+
+/// The BSDF a glTF material maps to (DESIGN.md, "Materials"). Only what the scene uses is
+/// modelled: a material is exactly one of these.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BsdfKind {
+    /// metallic 0, specularFactor 0.
+    Lambert,
+    /// metallic 1, roughness 0: a perfect mirror with Schlick Fresnel, F0 = base colour.
+    SmoothConductor,
+    /// metallic 1, roughness > 0: GGX with alpha = roughness².
+    RoughConductor,
+    /// transmission 1 with KHR_materials_volume: a refracting solid of index `ior`.
+    SmoothDielectric,
+    /// transmission 1 without volume: a thin-walled sheet (no bending, no η² scale).
+    ThinDielectric,
+    /// The glTF default dielectric-over-diffuse: a Fresnel-weighted specular coat (F0 from
+    /// ior and specularFactor; GGX alpha = roughness², or a smooth coat at roughness 0) over
+    /// a Lambertian base.
+    Plastic,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    pub kind: BsdfKind,
+    /// Linear base colour (albedo, or F0 for conductors).
+    pub base_color: Vec3,
+    /// glTF perceptual roughness; alpha = roughness².
+    pub roughness: f32,
+    /// Index of refraction of the interior (dielectrics) or of the coat (plastic).
+    pub ior: f32,
+    /// KHR_materials_specular specularFactor (scales the coat's F0 in plastic).
+    pub specular: f32,
+    /// Emitted radiance: emissiveFactor × emissive_strength.
+    pub emission: Vec3,
+    /// Emission and shading on both faces. Otherwise emission leaves the front face only.
+    pub double_sided: bool,
+}
+
+impl Material {
+    pub fn is_emissive(&self) -> bool {
+        self.emission.max_element() > 0.0
+    }
+}
+
+/// A KHR_lights_punctual light, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PunctualLight {
+    /// `intensity` × `color`: radiant intensity in W/sr.
+    Point { position: Vec3, intensity: Vec3 },
+    /// A spot light with the glTF smooth falloff between the outer and inner cone.
+    Spot {
+        position: Vec3,
+        /// Unit direction the spot points to (the node's −Z).
+        direction: Vec3,
+        intensity: Vec3,
+        cos_inner: f32,
+        cos_outer: f32,
+    },
+    /// `intensity` × `color`: irradiance on a surface facing the light.
+    Directional {
+        /// Unit direction the light travels in (the node's −Z).
+        direction: Vec3,
+        irradiance: Vec3,
+    },
+}
+
+/// A pinhole camera. It looks down local −Z with +Y up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub name: String,
+    /// Rigid camera-to-world transform (scale removed).
+    pub camera_to_world: Mat4,
+    /// Vertical field of view in radians.
+    pub yfov: f32,
+}
+
+/// A loaded scene in world space.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// A short name for logs and metadata (the file stem).
+    pub name: String,
+    pub positions: Vec<Vec3>,
+    /// Unit shading normals, one per position (flat normals were generated where missing).
+    pub normals: Vec<Vec3>,
+    pub triangles: Vec<Triangle>,
+    pub materials: Vec<Material>,
+    pub lights: Vec<PunctualLight>,
+    pub camera: Camera,
+    /// Constant environment radiance (an infinite light), if any.
+    pub background: Option<Vec3>,
+    pub bounds: Aabb,
+}
+
+impl Scene {
+    /// The three world-space corners of triangle `i`.
+    pub fn triangle_positions(&self, i: usize) -> [Vec3; 3] {
+        let t = &self.triangles[i];
+        t.indices.map(|v| self.positions[v as usize])
+    }
+}

@@ -1,0 +1,37 @@
+// bindings.wgsl: every buffer the passes share. Group 0 is the scene (read-only, uploaded
+// once) and the per-wave parameters; group 1 is the per-iteration path state. The Rust side
+// that creates them is src/gpu/pipelines.rs.
+
+struct BvhNode {
+    bmin: vec3<f32>,
+    left_or_first: u32,   // interior: left child (right = left + 1); leaf: first triangle
+    bmax: vec3<f32>,
+    count: u32,           // 0: interior; else triangles in the leaf
+}
+
+@group(0) @binding(0) var<uniform> params: FrameParams;
+@group(0) @binding(1) var<storage, read> bvh_nodes: array<BvhNode>;
+// Three vec4 per triangle in BVH order: v0 (w = bitcast material), v1 (w = bitcast light
+// index or INVALID), v2 (w unused).
+@group(0) @binding(2) var<storage, read> tri_geometry: array<vec4<f32>>;
+// Per triangle: the octahedral-encoded vertex normals n0, n1, n2 (w unused).
+@group(0) @binding(3) var<storage, read> tri_normals: array<vec4<u32>>;
+@group(0) @binding(4) var<storage, read> materials: array<Material>;
+@group(0) @binding(5) var<storage, read> lights: array<Light>;
+// Cumulative pick probabilities: light_cdf[i] = Σ_{j<i} p_j, light_cdf[n] = 1.
+@group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
+
+// Eye subpaths: max_depth slots per pixel of the wave.
+@group(1) @binding(0) var<storage, read_write> eye_vertices: array<EyeVertex>;
+@group(1) @binding(1) var<storage, read_write> eye_path_lengths: array<u32>;
+// The MIS-weighted contribution of each (pixel, eye vertex) to the pixel.
+@group(1) @binding(2) var<storage, read_write> contributions: array<vec4<f32>>;
+// The running mean over iterations, one per image pixel.
+@group(1) @binding(3) var<storage, read_write> accumulation: array<vec4<f32>>;
+// Counters: [0] = non-finite samples discarded, [1] = rays traced.
+@group(1) @binding(4) var<storage, read_write> counters: array<atomic<u32>>;
+
+// A flat invocation index over a 2-D dispatch of 64-wide workgroups.
+fn flat_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
+    return gid.x + gid.y * groups.x * 64u;
+}

@@ -1,0 +1,226 @@
+// bsdf.wgsl: the materials of DESIGN.md as BSDFs in the local shading frame (z = shading
+// normal, on the side of wo). `front` says whether wo lies on the geometric front side; it
+// picks the relative IOR of dielectrics and hides the back of one-sided reflectors.
+// Each kind has sample / eval / pdf that agree (tests/gpu/bsdf.rs). Pure: no bindings.
+
+struct BsdfSample {
+    wi: vec3<f32>,
+    // f·|cosθi| / pdf: the factor the path throughput is multiplied by.
+    weight: vec3<f32>,
+    // Solid-angle pdf; 0 when a delta lobe was sampled.
+    pdf: f32,
+    valid: bool,
+}
+
+fn bsdf_sample_none() -> BsdfSample {
+    return BsdfSample(vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0), 0.0, false);
+}
+
+fn schlick_fresnel(f0: vec3<f32>, cos_theta: f32) -> vec3<f32> {
+    let m = clamp(1.0 - cos_theta, 0.0, 1.0);
+    let m2 = m * m;
+    return f0 + (1.0 - f0) * (m2 * m2 * m);
+}
+
+fn schlick_fresnel1(f0: f32, cos_theta: f32) -> f32 {
+    let m = clamp(1.0 - cos_theta, 0.0, 1.0);
+    let m2 = m * m;
+    return f0 + (1.0 - f0) * (m2 * m2 * m);
+}
+
+// Unpolarised Fresnel reflectance of a smooth dielectric interface; cos_i > 0 on the
+// incident side, eta = η_transmitted / η_incident.
+fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = sqrt(max(0.0, 1.0 - sin2_t));
+    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+fn reflect_local(wo: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(-wo.x, -wo.y, wo.z);
+}
+
+// Whether a material has a non-delta lobe that light sampling (NEE) can connect to.
+fn bsdf_has_smooth_part(m: Material) -> bool {
+    return m.kind == BSDF_LAMBERT || m.kind == BSDF_ROUGH_CONDUCTOR || m.kind == BSDF_PLASTIC;
+}
+
+fn bsdf_reflects_here(m: Material, front: bool) -> bool {
+    return front || m.double_sided != 0u;
+}
+
+// Plastic: the probability of sampling the coat rather than the base.
+fn plastic_coat_probability(m: Material, cos_o: f32) -> f32 {
+    let fo = schlick_fresnel1(m.coat_f0, cos_o);
+    let base = (1.0 - fo) * (m.base_color.x + m.base_color.y + m.base_color.z) / 3.0;
+    if fo + base <= 0.0 {
+        return 0.5;
+    }
+    return clamp(fo / (fo + base), 0.05, 0.95);
+}
+
+const SMOOTH_ALPHA: f32 = 1e-4;
+
+fn plastic_is_smooth(m: Material) -> bool {
+    return m.alpha < SMOOTH_ALPHA;
+}
+
+fn plastic_diffuse(m: Material, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    let fo = schlick_fresnel1(m.coat_f0, wo.z);
+    let fi = schlick_fresnel1(m.coat_f0, wi.z);
+    return m.base_color.rgb * (INV_PI * (1.0 - fo) * (1.0 - fi));
+}
+
+fn ggx_reflection(f0: vec3<f32>, alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    let h = normalize(wo + wi);
+    let f = schlick_fresnel(f0, dot(wo, h));
+    return f * (ggx_d(h, alpha) * ggx_g2(wo, wi, alpha) / (4.0 * wo.z * wi.z));
+}
+
+fn ggx_reflection_pdf(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    let h = normalize(wo + wi);
+    let woh = dot(wo, h);
+    if woh <= 0.0 {
+        return 0.0;
+    }
+    return ggx_visible_normal_pdf(wo, h, alpha) / (4.0 * woh);
+}
+
+// f(wo, wi)·|cosθi| of the non-delta lobes.
+fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3<f32> {
+    if !bsdf_reflects_here(m, front) || wo.z <= 0.0 || wi.z <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    switch m.kind {
+        case BSDF_LAMBERT: {
+            return m.base_color.rgb * (INV_PI * wi.z);
+        }
+        case BSDF_ROUGH_CONDUCTOR: {
+            return ggx_reflection(m.base_color.rgb, m.alpha, wo, wi) * wi.z;
+        }
+        case BSDF_PLASTIC: {
+            var f = plastic_diffuse(m, wo, wi);
+            if !plastic_is_smooth(m) {
+                f += ggx_reflection(vec3<f32>(m.coat_f0), m.alpha, wo, wi);
+            }
+            return f * wi.z;
+        }
+        default: {
+            return vec3<f32>(0.0);
+        }
+    }
+}
+
+// Solid-angle pdf of sampling wi from wo with bsdf_sample, non-delta lobes only.
+fn bsdf_pdf(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> f32 {
+    if !bsdf_reflects_here(m, front) || wo.z <= 0.0 || wi.z <= 0.0 {
+        return 0.0;
+    }
+    switch m.kind {
+        case BSDF_LAMBERT: {
+            return cosine_hemisphere_pdf(wi);
+        }
+        case BSDF_ROUGH_CONDUCTOR: {
+            return ggx_reflection_pdf(m.alpha, wo, wi);
+        }
+        case BSDF_PLASTIC: {
+            let p_coat = plastic_coat_probability(m, wo.z);
+            var pdf = (1.0 - p_coat) * cosine_hemisphere_pdf(wi);
+            if !plastic_is_smooth(m) {
+                pdf += p_coat * ggx_reflection_pdf(m.alpha, wo, wi);
+            }
+            return pdf;
+        }
+        default: {
+            return 0.0;
+        }
+    }
+}
+
+fn finish_smooth_sample(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> BsdfSample {
+    if wi.z <= 0.0 {
+        return bsdf_sample_none();
+    }
+    let pdf = bsdf_pdf(m, wo, wi, front);
+    if pdf <= 0.0 {
+        return bsdf_sample_none();
+    }
+    return BsdfSample(wi, bsdf_eval_cos(m, wo, wi, front) / pdf, pdf, true);
+}
+
+fn sample_smooth_dielectric(m: Material, wo: vec3<f32>, front: bool, u: f32, mode: u32) -> BsdfSample {
+    let eta = select(1.0 / m.ior, m.ior, front);
+    let f = fresnel_dielectric(wo.z, eta);
+    if u < f {
+        return BsdfSample(reflect_local(wo), vec3<f32>(1.0), 0.0, true);
+    }
+    let sin2_t = (1.0 - wo.z * wo.z) / (eta * eta);
+    let cos_t = sqrt(max(0.0, 1.0 - sin2_t));
+    let wi = normalize(vec3<f32>(-wo.x / eta, -wo.y / eta, -cos_t));
+    // Radiance is scaled by 1/η² across the interface; importance is not (the adjoint BSDF).
+    let scale = select(1.0, 1.0 / (eta * eta), mode == MODE_RADIANCE);
+    return BsdfSample(wi, vec3<f32>(scale), 0.0, true);
+}
+
+fn sample_thin_dielectric(m: Material, wo: vec3<f32>, u: f32) -> BsdfSample {
+    // Sum over internal bounces of a thin slab: R' = R + T²R / (1 − R²).
+    let r = fresnel_dielectric(wo.z, m.ior);
+    let t = 1.0 - r;
+    let r_total = select(r + t * t * r / (1.0 - r * r), 1.0, r >= 1.0);
+    if u < r_total {
+        return BsdfSample(reflect_local(wo), vec3<f32>(1.0), 0.0, true);
+    }
+    return BsdfSample(-wo, vec3<f32>(1.0), 0.0, true);
+}
+
+// Samples wi given wo (local frame, wo.z > 0 expected); u: three uniform numbers.
+fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32) -> BsdfSample {
+    if wo.z <= 0.0 {
+        return bsdf_sample_none();
+    }
+    switch m.kind {
+        case BSDF_SMOOTH_DIELECTRIC: {
+            return sample_smooth_dielectric(m, wo, front, u.z, mode);
+        }
+        case BSDF_THIN_DIELECTRIC: {
+            return sample_thin_dielectric(m, wo, u.z);
+        }
+        default: {}
+    }
+    if !bsdf_reflects_here(m, front) {
+        return bsdf_sample_none();
+    }
+    switch m.kind {
+        case BSDF_LAMBERT: {
+            return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+        }
+        case BSDF_SMOOTH_CONDUCTOR: {
+            return BsdfSample(reflect_local(wo), schlick_fresnel(m.base_color.rgb, wo.z), 0.0, true);
+        }
+        case BSDF_ROUGH_CONDUCTOR: {
+            let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
+            let wi = 2.0 * dot(wo, h) * h - wo;
+            return finish_smooth_sample(m, wo, wi, front);
+        }
+        case BSDF_PLASTIC: {
+            let p_coat = plastic_coat_probability(m, wo.z);
+            if u.z < p_coat {
+                if plastic_is_smooth(m) {
+                    let fo = schlick_fresnel1(m.coat_f0, wo.z);
+                    return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, true);
+                }
+                let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
+                return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
+            }
+            return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+        }
+        default: {
+            return bsdf_sample_none();
+        }
+    }
+}

@@ -1,0 +1,156 @@
+// common.wgsl: constants, the structs shared with the CPU (their layouts are checked against
+// the Rust structs by a test), and small helpers. Pure: no bindings.
+
+const PI: f32 = 3.14159265358979;
+const INV_PI: f32 = 0.318309886183791;
+const INV_4PI: f32 = 0.0795774715459477;
+const F32_MAX: f32 = 3.40282e38;
+const INVALID: u32 = 0xffffffffu;
+
+// BSDF kinds (src/gpu/layout.rs GpuMaterial::kind).
+const BSDF_LAMBERT: u32 = 0u;
+const BSDF_SMOOTH_CONDUCTOR: u32 = 1u;
+const BSDF_ROUGH_CONDUCTOR: u32 = 2u;
+const BSDF_SMOOTH_DIELECTRIC: u32 = 3u;
+const BSDF_THIN_DIELECTRIC: u32 = 4u;
+const BSDF_PLASTIC: u32 = 5u;
+
+// Light kinds (src/gpu/layout.rs GpuLight::kind).
+const LIGHT_AREA: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const LIGHT_DIRECTIONAL: u32 = 3u;
+const LIGHT_BACKGROUND: u32 = 4u;
+
+// Transport direction, for the adjoint BSDF (refraction scales radiance by 1/η² only).
+const MODE_RADIANCE: u32 = 0u;
+const MODE_IMPORTANCE: u32 = 1u;
+
+struct Material {
+    base_color: vec4<f32>,   // rgb; a unused
+    emission: vec4<f32>,     // rgb radiance; a unused
+    alpha: f32,              // GGX alpha = roughness²
+    ior: f32,
+    coat_f0: f32,            // plastic: F0 of the coat (from ior and specularFactor)
+    kind: u32,
+    double_sided: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+struct Light {
+    kind: u32,
+    triangle: u32,           // area lights: triangle index (BVH order)
+    double_sided: u32,
+    pad0: u32,
+    position: vec4<f32>,     // point/spot: xyz; area: w = area
+    direction: vec4<f32>,    // spot: xyz axis, w = cos_outer; directional: travel direction
+    radiance: vec4<f32>,     // rgb radiance / intensity / irradiance; w = pick probability
+    params: vec4<f32>,       // spot: x = cos_inner; directional: xyz scene centre, w = scene radius
+}
+
+struct FrameParams {
+    cam_origin: vec4<f32>,
+    cam_right: vec4<f32>,    // scaled by tan(yfov/2)·aspect
+    cam_up: vec4<f32>,       // scaled by tan(yfov/2)
+    cam_forward: vec4<f32>,
+    width: u32,
+    height: u32,
+    iteration: u32,
+    seed: u32,
+    max_depth: u32,
+    pixel_offset: u32,       // first pixel of this wave
+    pixel_count: u32,        // pixels in this wave
+    light_count: u32,
+    background_light: u32,   // index of the background in the light list, or INVALID
+    rr_depth: u32,           // Russian roulette starts at this vertex depth
+    sample_index: u32,       // 1-based count of samples in the running mean after this one
+    pad0: u32,
+}
+
+// One stored eye-subpath vertex. Slot k of a pixel holds the vertex at depth k+1.
+struct EyeVertex {
+    position: vec4<f32>,     // xyz; w = bitcast triangle index, or INVALID for an escaped ray (xyz = direction)
+    throughput: vec4<f32>,   // rgb path throughput up to (excluding) this vertex's BSDF; w = pdf_fwd
+                             // (solid-angle pdf of the direction that reached it; 0 after a delta lobe or the camera)
+    wo: vec4<f32>,           // xyz unit direction towards the previous vertex; w = distance to it
+    normals: vec4<u32>,      // x = oct(shading normal), y = oct(geometric normal), z = material, w = flags
+}
+
+fn luminance(c: vec3<f32>) -> f32 {
+    return dot(c, vec3<f32>(0.2126, 0.7152, 0.0722));
+}
+
+fn max3(v: vec3<f32>) -> f32 {
+    return max(v.x, max(v.y, v.z));
+}
+
+fn is_finite3(v: vec3<f32>) -> bool {
+    // NaN fails every comparison; the bound rejects ±Inf.
+    return all(abs(v) <= vec3<f32>(F32_MAX));
+}
+
+fn sqr(x: f32) -> f32 {
+    return x * x;
+}
+
+// Orthonormal basis around a unit normal (Duff et al., JCGT 2017).
+struct Frame {
+    t: vec3<f32>,
+    b: vec3<f32>,
+    n: vec3<f32>,
+}
+
+fn frame_from_normal(n: vec3<f32>) -> Frame {
+    let s = select(-1.0, 1.0, n.z >= 0.0);
+    let a = -1.0 / (s + n.z);
+    let b = n.x * n.y * a;
+    return Frame(
+        vec3<f32>(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
+        vec3<f32>(b, s + n.y * n.y * a, -n.y),
+        n,
+    );
+}
+
+fn to_local(f: Frame, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(v, f.t), dot(v, f.b), dot(v, f.n));
+}
+
+fn to_world(f: Frame, v: vec3<f32>) -> vec3<f32> {
+    return v.x * f.t + v.y * f.b + v.z * f.n;
+}
+
+// Octahedral unit-vector encoding into 2×16 bits (Cigolle et al., JCGT 2014).
+fn oct_encode(n: vec3<f32>) -> u32 {
+    var p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    if n.z < 0.0 {
+        p = (1.0 - abs(p.yx)) * select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+    }
+    return pack2x16snorm(p);
+}
+
+fn oct_decode(e: u32) -> vec3<f32> {
+    let p = unpack2x16snorm(e);
+    var n = vec3<f32>(p, 1.0 - abs(p.x) - abs(p.y));
+    let t = max(-n.z, 0.0);
+    n.x += select(t, -t, n.x >= 0.0);
+    n.y += select(t, -t, n.y >= 0.0);
+    return normalize(n);
+}
+
+// Power heuristic (β = 2) for two strategies, guarded so ∞/∞ never makes a NaN.
+fn mis_power(pdf_a: f32, pdf_b: f32) -> f32 {
+    if pdf_a >= F32_MAX {
+        return 1.0;
+    }
+    let a = pdf_a * pdf_a;
+    let b = pdf_b * pdf_b;
+    if a + b <= 0.0 {
+        return 0.0;
+    }
+    if b >= F32_MAX {
+        return 0.0;
+    }
+    return a / (a + b);
+}

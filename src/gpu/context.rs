@@ -1,0 +1,116 @@
+//! The wgpu instance, adapter, device and queue that every pass runs on.
+//!
+//! A hardware adapter is preferred; any adapter (Mesa's lavapipe on a machine without a GPU)
+//! is the fallback, and `--adapter NAME` picks one by a substring of its name.
+
+use anyhow::{Context, Result, bail};
+
+/// Everything needed to create and run GPU work.
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Whether timestamp queries inside compute passes are available (per-pass GPU times).
+    pub has_timestamps: bool,
+}
+
+const NO_ADAPTER_HELP: &str = "no GPU adapter found. Install any Vulkan, Metal or DX12 GPU driver, \
+or Mesa's software Vulkan driver lavapipe (Debian/Ubuntu: `apt-get install mesa-vulkan-drivers`)";
+
+impl GpuContext {
+    /// Opens a device. `adapter_name` selects by a case-insensitive substring of the adapter
+    /// name; otherwise a hardware adapter is preferred over a software one.
+    pub fn new(adapter_name: Option<&str>) -> Result<GpuContext> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        if adapters.is_empty() {
+            bail!("{NO_ADAPTER_HELP}");
+        }
+        let adapter = match adapter_name {
+            Some(name) => {
+                let needle = name.to_lowercase();
+                let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+                adapters
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&needle))
+                    .with_context(|| {
+                        format!(
+                            "no adapter matches --adapter '{name}'; available: {}",
+                            names.join(", ")
+                        )
+                    })?
+            }
+            None => pick_preferred(adapters),
+        };
+        let info = adapter.get_info();
+        log::info!(
+            "adapter: {} ({:?}, {:?}), driver: {} {}",
+            info.name,
+            info.device_type,
+            info.backend,
+            info.driver,
+            info.driver_info
+        );
+
+        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_FLOAT32_ATOMIC;
+        let features = adapter.features() & wanted;
+        // The adapter's own limits: buffers are sized from them, never from guesses.
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("bidir"),
+            required_features: features,
+            required_limits: limits,
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .with_context(|| format!("cannot open a device on adapter '{}'", info.name))?;
+        Ok(GpuContext {
+            instance,
+            adapter,
+            device,
+            queue,
+            has_timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            info,
+        })
+    }
+
+    /// "name (driver driver_info)", for logs and stats.
+    pub fn adapter_label(&self) -> String {
+        self.info.name.clone()
+    }
+
+    pub fn driver_label(&self) -> String {
+        format!("{} {}", self.info.driver, self.info.driver_info)
+            .trim()
+            .to_string()
+    }
+
+    pub fn limits(&self) -> wgpu::Limits {
+        self.device.limits()
+    }
+
+    /// Blocks until all submitted work is done.
+    pub fn wait_idle(&self) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .context("waiting for the GPU")?;
+        Ok(())
+    }
+}
+
+fn pick_preferred(adapters: Vec<wgpu::Adapter>) -> wgpu::Adapter {
+    let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    };
+    adapters
+        .into_iter()
+        .min_by_key(rank)
+        .expect("caller checked that the list is not empty")
+}

@@ -1,0 +1,206 @@
+//! The structs shared with WGSL, byte for byte. `shaders/common.wgsl` declares the same
+//! structs; `wgsl_struct_layout` reads their member offsets with naga so a test can compare
+//! them with `offset_of!` here. No `vec3` crosses the boundary (its 16-byte alignment is a
+//! classic source of silent mismatches).
+
+use bytemuck::{Pod, Zeroable};
+
+/// `Material` in common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct GpuMaterial {
+    pub base_color: [f32; 4],
+    pub emission: [f32; 4],
+    pub alpha: f32,
+    pub ior: f32,
+    pub coat_f0: f32,
+    pub kind: u32,
+    pub double_sided: u32,
+    pub pad: [u32; 3],
+}
+
+/// `Light` in common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct GpuLight {
+    pub kind: u32,
+    pub triangle: u32,
+    pub double_sided: u32,
+    pub pad0: u32,
+    pub position: [f32; 4],
+    pub direction: [f32; 4],
+    pub radiance: [f32; 4],
+    pub params: [f32; 4],
+}
+
+/// `FrameParams` in common.wgsl: the camera and the per-wave counters.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct FrameParams {
+    pub cam_origin: [f32; 4],
+    pub cam_right: [f32; 4],
+    pub cam_up: [f32; 4],
+    pub cam_forward: [f32; 4],
+    pub width: u32,
+    pub height: u32,
+    pub iteration: u32,
+    pub seed: u32,
+    pub max_depth: u32,
+    pub pixel_offset: u32,
+    pub pixel_count: u32,
+    pub light_count: u32,
+    pub background_light: u32,
+    pub rr_depth: u32,
+    pub sample_index: u32,
+    pub pad0: u32,
+}
+
+/// `EyeVertex` in common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct EyeVertex {
+    pub position: [f32; 4],
+    pub throughput: [f32; 4],
+    pub wo: [f32; 4],
+    pub normals: [u32; 4],
+}
+
+/// `BvhNode` in bindings.wgsl is `crate::scene::bvh::BvhNode`.
+pub use crate::scene::bvh::BvhNode;
+
+/// Member names and byte offsets of a WGSL struct, plus its size, as naga lays it out.
+#[derive(Debug, PartialEq)]
+pub struct StructLayout {
+    pub members: Vec<(String, u32)>,
+    pub size: u32,
+}
+
+/// Parses `source` with naga and returns the layout of the struct called `name`.
+pub fn wgsl_struct_layout(source: &str, name: &str) -> anyhow::Result<StructLayout> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| anyhow::anyhow!("WGSL parse error: {}", e.emit_to_string(source)))?;
+    for (_, ty) in module.types.iter() {
+        if ty.name.as_deref() != Some(name) {
+            continue;
+        }
+        if let naga::TypeInner::Struct { members, span } = &ty.inner {
+            return Ok(StructLayout {
+                members: members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                    .collect(),
+                size: *span,
+            });
+        }
+    }
+    anyhow::bail!("struct {name} not found in the WGSL source")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    fn check(name: &str, source: &str, rust: &[(&str, usize)], rust_size: usize) {
+        let layout = wgsl_struct_layout(source, name).unwrap();
+        let rust: Vec<(String, u32)> = rust
+            .iter()
+            .map(|(n, o)| (n.to_string(), *o as u32))
+            .collect();
+        assert_eq!(
+            layout.members, rust,
+            "{name}: member offsets differ between WGSL and Rust"
+        );
+        assert_eq!(layout.size as usize, rust_size, "{name}: size differs");
+    }
+
+    #[test]
+    fn cpu_and_gpu_struct_layouts_agree() {
+        let src = crate::gpu::shaders::pass_source(crate::gpu::shaders::Pass::ConnectEyeVertices);
+        check(
+            "Material",
+            &src,
+            &[
+                ("base_color", offset_of!(GpuMaterial, base_color)),
+                ("emission", offset_of!(GpuMaterial, emission)),
+                ("alpha", offset_of!(GpuMaterial, alpha)),
+                ("ior", offset_of!(GpuMaterial, ior)),
+                ("coat_f0", offset_of!(GpuMaterial, coat_f0)),
+                ("kind", offset_of!(GpuMaterial, kind)),
+                ("double_sided", offset_of!(GpuMaterial, double_sided)),
+                ("pad0", offset_of!(GpuMaterial, pad)),
+                ("pad1", offset_of!(GpuMaterial, pad) + 4),
+                ("pad2", offset_of!(GpuMaterial, pad) + 8),
+            ],
+            size_of::<GpuMaterial>(),
+        );
+        check(
+            "Light",
+            &src,
+            &[
+                ("kind", offset_of!(GpuLight, kind)),
+                ("triangle", offset_of!(GpuLight, triangle)),
+                ("double_sided", offset_of!(GpuLight, double_sided)),
+                ("pad0", offset_of!(GpuLight, pad0)),
+                ("position", offset_of!(GpuLight, position)),
+                ("direction", offset_of!(GpuLight, direction)),
+                ("radiance", offset_of!(GpuLight, radiance)),
+                ("params", offset_of!(GpuLight, params)),
+            ],
+            size_of::<GpuLight>(),
+        );
+        check(
+            "FrameParams",
+            &src,
+            &[
+                ("cam_origin", offset_of!(FrameParams, cam_origin)),
+                ("cam_right", offset_of!(FrameParams, cam_right)),
+                ("cam_up", offset_of!(FrameParams, cam_up)),
+                ("cam_forward", offset_of!(FrameParams, cam_forward)),
+                ("width", offset_of!(FrameParams, width)),
+                ("height", offset_of!(FrameParams, height)),
+                ("iteration", offset_of!(FrameParams, iteration)),
+                ("seed", offset_of!(FrameParams, seed)),
+                ("max_depth", offset_of!(FrameParams, max_depth)),
+                ("pixel_offset", offset_of!(FrameParams, pixel_offset)),
+                ("pixel_count", offset_of!(FrameParams, pixel_count)),
+                ("light_count", offset_of!(FrameParams, light_count)),
+                (
+                    "background_light",
+                    offset_of!(FrameParams, background_light),
+                ),
+                ("rr_depth", offset_of!(FrameParams, rr_depth)),
+                ("sample_index", offset_of!(FrameParams, sample_index)),
+                ("pad0", offset_of!(FrameParams, pad0)),
+            ],
+            size_of::<FrameParams>(),
+        );
+        check(
+            "EyeVertex",
+            &src,
+            &[
+                ("position", offset_of!(EyeVertex, position)),
+                ("throughput", offset_of!(EyeVertex, throughput)),
+                ("wo", offset_of!(EyeVertex, wo)),
+                ("normals", offset_of!(EyeVertex, normals)),
+            ],
+            size_of::<EyeVertex>(),
+        );
+        check(
+            "BvhNode",
+            &src,
+            &[
+                ("bmin", offset_of!(BvhNode, min)),
+                ("left_or_first", offset_of!(BvhNode, left_or_first)),
+                ("bmax", offset_of!(BvhNode, max)),
+                ("count", offset_of!(BvhNode, count)),
+            ],
+            size_of::<BvhNode>(),
+        );
+    }
+
+    #[test]
+    fn layout_reader_reports_a_missing_struct() {
+        assert!(wgsl_struct_layout("struct A { x: f32 }", "B").is_err());
+    }
+}

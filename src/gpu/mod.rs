@@ -1,0 +1,11 @@
+//! Everything that touches wgpu below the passes: the device, the shared struct layouts,
+//! shader assembly, pipelines, the packed scene buffers and readback.
+
+pub mod context;
+pub mod layout;
+pub mod pipelines;
+pub mod readback;
+pub mod scene_buffers;
+pub mod shaders;
+
+pub use context::GpuContext;

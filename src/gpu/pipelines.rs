@@ -1,0 +1,98 @@
+//! Bind group layouts and compute pipelines for the passes (bindings.wgsl is the other side).
+
+use super::shaders::{Pass, pass_source};
+use std::time::Instant;
+
+/// Group 0: the per-wave parameters (dynamic offset) and the scene; group 1: path state.
+pub struct PassPipelines {
+    pub scene_layout: wgpu::BindGroupLayout,
+    pub state_layout: wgpu::BindGroupLayout,
+    pub pipelines: Vec<(Pass, wgpu::ComputePipeline)>,
+    /// Wall time spent creating the shader modules and pipelines (the driver compiles here).
+    pub compile_seconds: f64,
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl PassPipelines {
+    pub fn new(device: &wgpu::Device, params_size: u64) -> PassPipelines {
+        let start = Instant::now();
+        let mut scene_entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(params_size),
+            },
+            count: None,
+        }];
+        scene_entries.extend((1..=6).map(|b| storage_entry(b, true)));
+        let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &scene_entries,
+        });
+        let state_entries: Vec<_> = (0..=4).map(|b| storage_entry(b, false)).collect();
+        let state_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("path state"),
+            entries: &state_entries,
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("passes"),
+            bind_group_layouts: &[Some(&scene_layout), Some(&state_layout)],
+            immediate_size: 0,
+        });
+        let pipelines = Pass::ALL
+            .iter()
+            .map(|&pass| {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(pass.entry_point()),
+                    source: wgpu::ShaderSource::Wgsl(pass_source(pass).into()),
+                });
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(pass.entry_point()),
+                    layout: Some(&layout),
+                    module: &module,
+                    entry_point: Some(pass.entry_point()),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                (pass, pipeline)
+            })
+            .collect();
+        PassPipelines {
+            scene_layout,
+            state_layout,
+            pipelines,
+            compile_seconds: start.elapsed().as_secs_f64(),
+        }
+    }
+
+    pub fn get(&self, pass: Pass) -> &wgpu::ComputePipeline {
+        &self
+            .pipelines
+            .iter()
+            .find(|(p, _)| *p == pass)
+            .expect("every pass has a pipeline")
+            .1
+    }
+}
+
+/// Workgroup counts for `threads` invocations of a 64-wide kernel, folded into 2-D when the
+/// x dimension would exceed the adapter's limit (the shaders' flat_index undoes the fold).
+pub fn dispatch_size(threads: u32, max_per_dim: u32) -> (u32, u32) {
+    let groups = threads.div_ceil(64).max(1);
+    let x = groups.min(max_per_dim);
+    (x, groups.div_ceil(x))
+}

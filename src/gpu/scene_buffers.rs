@@ -1,0 +1,213 @@
+//! Packs a CPU scene into the read-only GPU buffers of bindings.wgsl group 0: BVH nodes,
+//! triangles in BVH order, materials, lights and the light CDF.
+
+use super::layout::{GpuLight, GpuMaterial};
+use crate::scene::bvh::Bvh;
+use crate::scene::lights::{LightKind, LightSet, scene_sphere};
+use crate::scene::{BsdfKind, PunctualLight, Scene};
+use anyhow::{Result, bail};
+use wgpu::util::DeviceExt;
+
+pub struct SceneBuffers {
+    pub bvh_nodes: wgpu::Buffer,
+    pub tri_geometry: wgpu::Buffer,
+    pub tri_normals: wgpu::Buffer,
+    pub materials: wgpu::Buffer,
+    pub lights: wgpu::Buffer,
+    pub light_cdf: wgpu::Buffer,
+    pub light_count: u32,
+    pub background_light: Option<u32>,
+    pub bytes: u64,
+}
+
+/// The GPU code of a BSDF kind (common.wgsl BSDF_*).
+pub fn bsdf_code(kind: BsdfKind) -> u32 {
+    match kind {
+        BsdfKind::Lambert => 0,
+        BsdfKind::SmoothConductor => 1,
+        BsdfKind::RoughConductor => 2,
+        BsdfKind::SmoothDielectric => 3,
+        BsdfKind::ThinDielectric => 4,
+        BsdfKind::Plastic => 5,
+    }
+}
+
+pub fn gpu_material(m: &crate::scene::Material) -> GpuMaterial {
+    let f0 = ((m.ior - 1.0) / (m.ior + 1.0)).powi(2) * m.specular;
+    GpuMaterial {
+        base_color: m.base_color.extend(1.0).to_array(),
+        emission: m.emission.extend(0.0).to_array(),
+        alpha: (m.roughness * m.roughness).max(if m.kind == BsdfKind::RoughConductor {
+            1e-3
+        } else {
+            0.0
+        }),
+        ior: m.ior,
+        coat_f0: f0.clamp(0.0, 1.0),
+        kind: bsdf_code(m.kind),
+        double_sided: m.double_sided as u32,
+        pad: [0; 3],
+    }
+}
+
+/// Octahedral encoding into 2×16-bit snorm, as common.wgsl oct_encode.
+pub fn oct_encode(n: glam::Vec3) -> u32 {
+    let n = n / (n.x.abs() + n.y.abs() + n.z.abs());
+    let (mut x, mut y) = (n.x, n.y);
+    if n.z < 0.0 {
+        let sx = if x >= 0.0 { 1.0 } else { -1.0 };
+        let sy = if y >= 0.0 { 1.0 } else { -1.0 };
+        (x, y) = ((1.0 - n.y.abs()) * sx, (1.0 - n.x.abs()) * sy);
+    }
+    let q = |v: f32| ((v.clamp(-1.0, 1.0) * 32767.0).round() as i16) as u16 as u32;
+    q(x) | (q(y) << 16)
+}
+
+pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<GpuLight> {
+    let (centre, radius) = scene_sphere(scene);
+    set.lights
+        .iter()
+        .map(|l| {
+            let mut g = GpuLight {
+                kind: 0,
+                triangle: u32::MAX,
+                double_sided: 0,
+                pad0: 0,
+                position: [0.0; 4],
+                direction: [0.0; 4],
+                radiance: [0.0; 4],
+                params: [centre.x, centre.y, centre.z, radius],
+            };
+            let p = l.pick_probability;
+            match l.kind {
+                LightKind::Area {
+                    triangle,
+                    area,
+                    radiance,
+                    double_sided,
+                } => {
+                    g.kind = 0;
+                    g.triangle = bvh_position[triangle as usize];
+                    g.double_sided = double_sided as u32;
+                    g.position[3] = area;
+                    g.radiance = radiance.extend(p).to_array();
+                }
+                LightKind::Punctual(PunctualLight::Point {
+                    position,
+                    intensity,
+                }) => {
+                    g.kind = 1;
+                    g.position = position.extend(0.0).to_array();
+                    g.radiance = intensity.extend(p).to_array();
+                }
+                LightKind::Punctual(PunctualLight::Spot {
+                    position,
+                    direction,
+                    intensity,
+                    cos_inner,
+                    cos_outer,
+                }) => {
+                    g.kind = 2;
+                    g.position = position.extend(0.0).to_array();
+                    g.direction = direction.extend(cos_outer).to_array();
+                    g.radiance = intensity.extend(p).to_array();
+                    g.params[0] = cos_inner;
+                }
+                LightKind::Punctual(PunctualLight::Directional {
+                    direction,
+                    irradiance,
+                }) => {
+                    g.kind = 3;
+                    g.direction = direction.extend(0.0).to_array();
+                    g.radiance = irradiance.extend(p).to_array();
+                }
+                LightKind::Background { radiance } => {
+                    g.kind = 4;
+                    g.radiance = radiance.extend(p).to_array();
+                }
+            }
+            g
+        })
+        .collect()
+}
+
+impl SceneBuffers {
+    pub fn upload(
+        device: &wgpu::Device,
+        scene: &Scene,
+        bvh: &Bvh,
+        set: &LightSet,
+    ) -> Result<SceneBuffers> {
+        let n = scene.triangles.len();
+        let mut bvh_position = vec![0u32; n];
+        for (pos, &orig) in bvh.triangle_order.iter().enumerate() {
+            bvh_position[orig as usize] = pos as u32;
+        }
+        let mut light_of_triangle = vec![u32::MAX; n];
+        for (i, l) in set.lights.iter().enumerate() {
+            if let LightKind::Area { triangle, .. } = l.kind {
+                light_of_triangle[triangle as usize] = i as u32;
+            }
+        }
+        let mut geometry: Vec<[f32; 4]> = Vec::with_capacity(3 * n);
+        let mut normals: Vec<[u32; 4]> = Vec::with_capacity(n);
+        for &orig in &bvh.triangle_order {
+            let t = &scene.triangles[orig as usize];
+            let [a, b, c] = scene.triangle_positions(orig as usize);
+            geometry.push(a.extend(f32::from_bits(t.material)).to_array());
+            geometry.push(
+                b.extend(f32::from_bits(light_of_triangle[orig as usize]))
+                    .to_array(),
+            );
+            geometry.push(c.extend(0.0).to_array());
+            let [na, nb, nc] = t.indices.map(|i| oct_encode(scene.normals[i as usize]));
+            normals.push([na, nb, nc, 0]);
+        }
+        let materials: Vec<GpuMaterial> = scene.materials.iter().map(gpu_material).collect();
+        let mut lights = gpu_lights(scene, set, &bvh_position);
+        let mut cdf = set.cdf();
+        let light_count = lights.len() as u32;
+        // Bindings may not be empty: pad with one inert entry.
+        if lights.is_empty() {
+            lights.push(GpuLight::zeroed_light());
+            cdf = vec![0.0, 1.0];
+        }
+        let limit = device.limits().max_storage_buffer_binding_size;
+        let storage = wgpu::BufferUsages::STORAGE;
+        let mut bytes = 0u64;
+        let mut make = |label: &str, data: &[u8]| -> Result<wgpu::Buffer> {
+            if data.len() as u64 > limit {
+                bail!(
+                    "scene buffer '{label}' needs {} MiB, over this adapter's storage binding limit of {} MiB",
+                    data.len() >> 20,
+                    limit >> 20
+                );
+            }
+            bytes += data.len() as u64;
+            Ok(
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: data,
+                    usage: storage,
+                }),
+            )
+        };
+        Ok(SceneBuffers {
+            bvh_nodes: make("bvh_nodes", bytemuck::cast_slice(&bvh.nodes))?,
+            tri_geometry: make("tri_geometry", bytemuck::cast_slice(&geometry))?,
+            tri_normals: make("tri_normals", bytemuck::cast_slice(&normals))?,
+            materials: make("materials", bytemuck::cast_slice(&materials))?,
+            lights: make("lights", bytemuck::cast_slice(&lights))?,
+            light_cdf: make("light_cdf", bytemuck::cast_slice(&cdf))?,
+            light_count,
+            background_light: set.background.map(|b| b as u32),
+            bytes,
+        })
+    }
+}
+
+impl GpuLight {
+    fn zeroed_light() -> GpuLight {
+        bytemuck::Zeroable::zeroed()
+    }
+}

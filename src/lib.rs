@@ -1,0 +1,11 @@
+//! bidir: a GPU light-transport renderer on wgpu.
+//!
+//! Data flow (DESIGN.md): `scene` (CPU: glTF import, BVH, lights) → `gpu` (device, packed
+//! buffers, pipelines) → `render` (the passes of one progressive iteration) → `image` (EXR /
+//! PNG). The front ends (`cli`) depend on the core; the core never depends on them.
+
+pub mod cli;
+pub mod gpu;
+pub mod image;
+pub mod render;
+pub mod scene;

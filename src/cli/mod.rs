@@ -1,0 +1,104 @@
+//! The batch front end: `bidir render` and its arguments.
+
+mod render;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::ffi::OsString;
+
+pub use render::RenderArgs;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "bidir",
+    version,
+    about = "GPU light-transport renderer (PT, LT, BPT) on wgpu"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a glTF scene (or the built-in Cornell box) to PNG/EXR.
+    Render(RenderArgs),
+    /// Compare an EXR with a reference EXR: RMSE, relMSE, MAPE and per-channel means.
+    Compare(CompareArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    pub test: std::path::PathBuf,
+    pub reference: std::path::PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn compare(args: CompareArgs) -> Result<()> {
+    let test = crate::image::read_exr(&args.test)?;
+    let reference = crate::image::read_exr(&args.reference)?;
+    let m = crate::image::metrics::compare(&test, &reference, None).map_err(|e| {
+        anyhow::anyhow!(
+            "{} against {}: {e}",
+            args.test.display(),
+            args.reference.display()
+        )
+    })?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&m)?);
+    } else {
+        println!("RMSE    {:.6}", m.rmse);
+        println!("relMSE  {:.6}", m.rel_mse);
+        println!("MAPE    {:.6}", m.mape);
+        for (c, name) in ["R", "G", "B"].iter().enumerate() {
+            println!(
+                "mean {name}  {:.6} (reference {:.6}, ratio {:.4})",
+                m.mean[c], m.reference_mean[c], m.mean_ratio[c]
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Parses the command line and runs it.
+pub fn run<I, T>(args: I) -> Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version print and succeed; usage errors print and fail.
+            let failed = e.use_stderr();
+            e.print()?;
+            if failed {
+                std::process::exit(2);
+            }
+            return Ok(());
+        }
+    };
+    match cli.command {
+        Command::Render(args) => render::run(args),
+        Command::Compare(args) => compare(args),
+    }
+}
+
+/// Parses "R,G,B" into three finite, non-negative floats.
+pub fn parse_rgb(s: &str) -> Result<glam::Vec3, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected R,G,B (three numbers), got '{s}'"));
+    }
+    let mut v = [0.0f32; 3];
+    for (i, p) in parts.iter().enumerate() {
+        let x: f32 = p.parse().map_err(|_| format!("'{p}' is not a number"))?;
+        if !x.is_finite() || x < 0.0 {
+            return Err(format!("'{p}' must be finite and non-negative"));
+        }
+        v[i] = x;
+    }
+    Ok(glam::Vec3::from_array(v))
+}

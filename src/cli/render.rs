@@ -1,0 +1,243 @@
+//! `bidir render`: progressive rendering to a sample count or a time budget, with a progress
+//! bar, Ctrl-C that keeps what was accumulated, image outputs and a stats file.
+
+use crate::gpu::GpuContext;
+use crate::image::{ImageRgb, RenderMetadata, write_image};
+use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::scene::builtin::default_scene;
+use crate::scene::{LoadOptions, load_gltf};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// A .gltf or .glb scene; the built-in Cornell box when omitted.
+    pub scene: Option<PathBuf>,
+    /// Light-transport algorithm.
+    #[arg(long, value_enum, default_value_t = Algorithm::Pt)]
+    pub algo: Algorithm,
+    /// Samples per pixel (the default when neither --spp nor --time is given: 64).
+    #[arg(long, conflicts_with = "time")]
+    pub spp: Option<u32>,
+    /// Render for this many seconds instead of a fixed sample count.
+    #[arg(long)]
+    pub time: Option<f64>,
+    #[arg(long, default_value_t = 512)]
+    pub width: u32,
+    #[arg(long, default_value_t = 512)]
+    pub height: u32,
+    /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Output image(s): .png (tonemapped sRGB) or .exr (linear float). Repeatable.
+    #[arg(short = 'o', long = "output", default_value = "render.png")]
+    pub outputs: Vec<PathBuf>,
+    /// Exposure in stops for PNG output.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// Write render statistics as JSON.
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+    /// Pick the GPU adapter whose name contains this (case-insensitive).
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// The glTF camera to render (camera or node name); the first one when omitted.
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// A constant environment of this radiance, e.g. 0.5,0.5,0.5.
+    #[arg(long, value_parser = super::parse_rgb)]
+    pub background: Option<glam::Vec3>,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(serde::Serialize)]
+struct Stats<'a> {
+    scene: &'a str,
+    algo: Algorithm,
+    spp: u32,
+    seconds: f64,
+    samples_per_second: f64,
+    rays: u64,
+    rays_per_second: f64,
+    non_finite_samples: u64,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    seed: u32,
+    adapter: String,
+    driver: String,
+    interrupted: bool,
+    pass_ms_per_iteration: std::collections::BTreeMap<&'static str, f64>,
+    setup: &'a crate::render::renderer::SetupReport,
+}
+
+pub fn run(args: RenderArgs) -> Result<()> {
+    for out in &args.outputs {
+        match crate::image::io::extension(out).as_deref() {
+            Some("png") | Some("exr") => {}
+            _ => bail!("{}: unknown output format; use .png or .exr", out.display()),
+        }
+    }
+    if let Some(t) = args.time
+        && !(t > 0.0 && t.is_finite())
+    {
+        bail!("--time must be a positive number of seconds");
+    }
+    if args.spp == Some(0) {
+        bail!("--spp must be at least 1");
+    }
+    // Installed first, so Ctrl-C during setup also stops cleanly.
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second handler cannot be installed in the same process (tests call run twice);
+        // then Ctrl-C keeps its default behaviour.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let opts = LoadOptions {
+        camera: args.camera.clone(),
+        background: args.background,
+    };
+    let scene = match &args.scene {
+        Some(path) => load_gltf(path, &opts)?,
+        None => default_scene(&opts)?,
+    };
+    let ctx = GpuContext::new(args.adapter.as_deref())?;
+    let settings = RenderSettings {
+        width: args.width,
+        height: args.height,
+        max_depth: args.max_depth,
+        seed: args.seed,
+        algorithm: args.algo,
+        ..RenderSettings::default()
+    };
+    let mut renderer = Renderer::new(&ctx, &scene, settings)?;
+
+    let target_spp = args
+        .spp
+        .unwrap_or(if args.time.is_some() { u32::MAX } else { 64 });
+    let budget = args.time.map(Duration::from_secs_f64);
+    let bar = progress_bar(&args, target_spp, budget);
+    let pixels = args.width as f64 * args.height as f64;
+    let start = Instant::now();
+    let mut batch = 1u32;
+    let mut seconds_per_iteration = 0.0f64;
+    while renderer.samples() < target_spp && !stop.load(Ordering::SeqCst) {
+        let elapsed = start.elapsed();
+        if let Some(b) = budget {
+            if elapsed >= b {
+                break;
+            }
+            if seconds_per_iteration > 0.0 {
+                let left = (b - elapsed).as_secs_f64() / seconds_per_iteration;
+                batch = batch.min(left.ceil().max(1.0) as u32);
+            }
+        }
+        batch = batch.min(target_spp - renderer.samples());
+        let t0 = Instant::now();
+        renderer.render(batch)?;
+        seconds_per_iteration = t0.elapsed().as_secs_f64() / batch as f64;
+        // Aim at about a quarter second per submission: responsive Ctrl-C and progress.
+        batch =
+            ((0.25 / seconds_per_iteration) as u32).clamp(1, renderer.max_iterations_per_submit());
+        let done = renderer.samples();
+        let rate = done as f64 * pixels / start.elapsed().as_secs_f64();
+        match budget {
+            Some(_) => bar.set_position(start.elapsed().as_millis() as u64),
+            None => bar.set_position(done as u64),
+        }
+        bar.set_message(format!("{done} spp, {:.2} M samples/s", rate * 1e-6));
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let interrupted = stop.load(Ordering::SeqCst);
+    if interrupted {
+        log::warn!(
+            "interrupted: writing the {} spp accumulated so far",
+            renderer.samples()
+        );
+    }
+
+    let spp = renderer.samples();
+    if spp == 0 {
+        bail!("interrupted before the first sample was rendered; nothing was written");
+    }
+    let image = ImageRgb::from_rgba(args.width, args.height, &renderer.read_image()?);
+    let counters = renderer.counters();
+    if counters.non_finite > 0 {
+        log::warn!("{} non-finite samples were discarded", counters.non_finite);
+    }
+    let meta = RenderMetadata {
+        spp,
+        seed: args.seed,
+        algorithm: args.algo.name().to_string(),
+        scene: scene.name.clone(),
+        max_depth: args.max_depth,
+    };
+    for out in &args.outputs {
+        write_image(out, &image, &meta, args.exposure)?;
+        log::info!("wrote {}", out.display());
+    }
+    let samples_per_second = spp as f64 * pixels / seconds.max(1e-9);
+    log::info!(
+        "{spp} spp in {seconds:.2} s: {:.3} M samples/s, {:.1} M rays/s",
+        samples_per_second * 1e-6,
+        counters.rays as f64 / seconds.max(1e-9) * 1e-6
+    );
+    let pass_ms: std::collections::BTreeMap<_, _> = renderer.pass_times_ms().into_iter().collect();
+    for (pass, ms) in &pass_ms {
+        log::info!("  {pass}: {ms:.2} ms per iteration (GPU)");
+    }
+    if let Some(path) = &args.stats {
+        let stats = Stats {
+            scene: &scene.name,
+            algo: args.algo,
+            spp,
+            seconds,
+            samples_per_second,
+            rays: counters.rays,
+            rays_per_second: counters.rays as f64 / seconds.max(1e-9),
+            non_finite_samples: counters.non_finite,
+            width: args.width,
+            height: args.height,
+            max_depth: args.max_depth,
+            seed: args.seed,
+            adapter: ctx.adapter_label(),
+            driver: ctx.driver_label(),
+            interrupted,
+            pass_ms_per_iteration: pass_ms,
+            setup: &renderer.setup,
+        };
+        let json = serde_json::to_string_pretty(&stats)?;
+        std::fs::write(path, json).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
+
+fn progress_bar(
+    args: &RenderArgs,
+    target_spp: u32,
+    budget: Option<Duration>,
+) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let bar = match budget {
+        Some(b) => ProgressBar::new(b.as_millis() as u64),
+        None => ProgressBar::new(target_spp as u64),
+    };
+    if args.quiet {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+    let template = "{bar:40} {percent:>3}% {msg} [{elapsed_precise}, ETA {eta}]";
+    bar.set_style(ProgressStyle::with_template(template).expect("valid template"));
+    bar
+}

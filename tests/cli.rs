@@ -1,0 +1,171 @@
+//! The `bidir` binary as a user runs it: the default scene renders, bad input fails with a
+//! clear message and a non-zero exit (never a panic), and Ctrl-C keeps the work done.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bidir(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bidir"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run bidir")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_clean_failure(o: &Output, must_contain: &[&str]) {
+    let err = stderr(o);
+    assert!(!o.status.success(), "expected failure, got success: {err}");
+    assert!(
+        !err.contains("panicked"),
+        "panic instead of an error: {err}"
+    );
+    for s in must_contain {
+        assert!(err.contains(s), "error message lacks '{s}': {err}");
+    }
+}
+
+#[test]
+fn default_scene_renders_finite_and_lit_with_stats() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bidir(
+        &[
+            "render", "--width", "32", "--height", "32", "--spp", "4", "-o", "out.exr", "-o",
+            "out.png", "--stats", "s.json", "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = bidir::image::read_exr(&dir.path().join("out.exr")).unwrap();
+    assert_eq!((img.width, img.height), (32, 32));
+    assert!(
+        img.pixels
+            .iter()
+            .all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0))
+    );
+    let mean = img.mean();
+    assert!(
+        mean.iter().all(|m| *m > 0.01),
+        "the image is black: {mean:?}"
+    );
+    assert!(dir.path().join("out.png").exists());
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("s.json")).unwrap()).unwrap();
+    for key in [
+        "spp",
+        "seconds",
+        "samples_per_second",
+        "width",
+        "height",
+        "algo",
+        "max_depth",
+        "adapter",
+        "driver",
+    ] {
+        assert!(stats.get(key).is_some(), "stats lack {key}: {stats}");
+    }
+    assert_eq!(stats["spp"], 4);
+    assert_eq!(stats["non_finite_samples"], 0);
+    assert_eq!(stats["algo"], "pt");
+}
+
+#[test]
+fn malformed_and_missing_scenes_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("broken.gltf"), "{ this is not json").unwrap();
+    let o = bidir(
+        &[
+            "render",
+            "broken.gltf",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--spp",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert_clean_failure(&o, &["broken.gltf"]);
+    let o = bidir(&["render", "nowhere.glb", "--spp", "1"], dir.path());
+    assert_clean_failure(&o, &["nowhere.glb"]);
+    std::fs::write(
+        dir.path().join("nobin.gltf"),
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"missing.bin","byteLength":12}]}"#,
+    )
+    .unwrap();
+    let o = bidir(&["render", "nobin.gltf", "--spp", "1"], dir.path());
+    assert_clean_failure(&o, &["nobin.gltf", "missing.bin"]);
+}
+
+#[test]
+fn unsupported_options_are_errors_not_fallbacks() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bidir(&["render", "--algo", "bpt", "--spp", "1"], dir.path());
+    assert_clean_failure(&o, &["bpt"]);
+    let o = bidir(&["render", "--spp", "1", "-o", "out.jpg"], dir.path());
+    assert_clean_failure(&o, &["out.jpg"]);
+    let o = bidir(&["render", "--background", "1,2", "--spp", "1"], dir.path());
+    assert_clean_failure(&o, &["R,G,B"]);
+    let o = bidir(
+        &["render", "--adapter", "no-such-gpu-anywhere", "--spp", "1"],
+        dir.path(),
+    );
+    assert_clean_failure(&o, &["no-such-gpu-anywhere"]);
+}
+
+/// SIGINT during a long render stops it cleanly and writes what was accumulated.
+#[cfg(unix)]
+#[test]
+fn interrupt_writes_the_accumulated_image() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bidir"))
+        .args([
+            "render",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--time",
+            "120",
+            "-o",
+            "partial.exr",
+            "--stats",
+            "s.json",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(4));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "bidir did not stop after SIGINT"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(
+        status.success(),
+        "an interrupted render should exit 0 after writing"
+    );
+    let img = bidir::image::read_exr(&dir.path().join("partial.exr")).unwrap();
+    assert!(img.mean()[0] > 0.0);
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("s.json")).unwrap()).unwrap();
+    assert_eq!(stats["interrupted"], true);
+    assert!(stats["spp"].as_u64().unwrap() >= 1);
+}

@@ -1,0 +1,172 @@
+//! Analytic scenes rendered end to end with PT: the estimate must match closed-form radiance
+//! within a statistical bound from the per-pixel spread (each pixel is an independent
+//! estimate of the same value, so the image mean has standard error σ_pixel / √pixels).
+
+use crate::harness::ctx;
+use crate::scenes;
+use bidir::render::{RenderSettings, Renderer};
+use bidir::scene::{BsdfKind, PunctualLight};
+use glam::Vec3;
+
+fn render(
+    scene: &bidir::scene::Scene,
+    size: u32,
+    spp: u32,
+    max_depth: u32,
+) -> (Vec<[f32; 4]>, Renderer) {
+    let mut r = Renderer::new(
+        ctx(),
+        scene,
+        RenderSettings {
+            width: size,
+            height: size,
+            max_depth,
+            seed: 7,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut left = spp;
+    while left > 0 {
+        let n = left.min(r.max_iterations_per_submit());
+        r.render(n).unwrap();
+        left -= n;
+    }
+    assert_eq!(r.samples(), spp);
+    assert_eq!(r.counters().non_finite, 0, "non-finite samples");
+    (r.read_image().unwrap(), r)
+}
+
+/// Mean and standard error of channel `c` over the pixels where `keep` holds.
+fn mean_and_error(img: &[[f32; 4]], c: usize, keep: impl Fn(usize) -> bool) -> (f64, f64, usize) {
+    let v: Vec<f64> = img
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| keep(*i))
+        .map(|(_, p)| p[c] as f64)
+        .collect();
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt(), v.len())
+}
+
+fn assert_close(name: &str, mean: f64, err: f64, expected: f64, bias_tolerance: f64) {
+    let bound = 4.0 * err + bias_tolerance * expected;
+    assert!(
+        (mean - expected).abs() <= bound,
+        "{name}: {mean:.5} ± {err:.5}, expected {expected:.5} (bound {bound:.5})"
+    );
+    eprintln!("{name}: {mean:.5} ± {err:.5}, expected {expected:.5}");
+}
+
+/// Inside a closed emissive Lambertian sphere (emission Le, albedo ρ) every ray sees
+/// L = Le · Σ_{k<D} ρ^k exactly, whatever the shape. NEE and emitter hits both contribute,
+/// so this checks the MIS weights sum to one and the area-light pdf.
+#[test]
+fn white_furnace_inside_an_emissive_sphere() {
+    let rho = 0.6f32;
+    let mut m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::splat(1.0));
+    m.name = "glowing wall".into();
+    let tris = scenes::icosphere(Vec3::ZERO, 1.0, 2, true);
+    let scene = scenes::build(
+        vec![(tris, m)],
+        vec![],
+        scenes::camera(Vec3::new(0.1, 0.05, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
+        None,
+    );
+    for depth in [1u32, 2, 5] {
+        let (img, _) = render(&scene, 24, 16, depth);
+        let expected: f64 = (0..depth).map(|k| (rho as f64).powi(k as i32)).sum();
+        let (mean, err, _) = mean_and_error(&img, 1, |_| true);
+        assert_close(&format!("furnace depth {depth}"), mean, err, expected, 1e-4);
+    }
+}
+
+/// A convex diffuse sphere of albedo ρ under a constant background L: pixels on the sphere
+/// see ρ·L (one bounce, no self-occlusion), the others see L.
+#[test]
+fn diffuse_sphere_under_a_constant_background() {
+    let rho = 0.5f32;
+    let m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::ZERO);
+    let tris = scenes::icosphere(Vec3::ZERO, 1.0, 3, false);
+    let bg = Vec3::new(0.8, 0.6, 0.4);
+    let scene = scenes::build(
+        vec![(tris, m)],
+        vec![],
+        scenes::camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 0.9),
+        Some(bg),
+    );
+    let size = 32u32;
+    let (img, _) = render(&scene, size, 32, 4);
+    // Classify pixels by their centre ray (exact sphere, radius slightly inside the mesh's
+    // circumradius; pixels near the silhouette are left out).
+    let cam = &scene.camera;
+    let tan = (0.5 * cam.yfov).tan();
+    let classify = |i: usize| -> Option<bool> {
+        let (x, y) = ((i as u32 % size) as f32, (i as u32 / size) as f32);
+        let ndc = Vec3::new(
+            (2.0 * (x + 0.5) / size as f32 - 1.0) * tan,
+            (1.0 - 2.0 * (y + 0.5) / size as f32) * tan,
+            -1.0,
+        );
+        let d = cam.camera_to_world.transform_vector3(ndc).normalize();
+        let o = cam.camera_to_world.w_axis.truncate();
+        let b = o.dot(d);
+        let miss_distance = (o.length_squared() - b * b).max(0.0).sqrt();
+        if miss_distance < 0.9 {
+            Some(true)
+        } else if miss_distance > 1.1 {
+            Some(false)
+        } else {
+            None
+        }
+    };
+    for c in 0..3 {
+        let (m_on, e_on, n_on) = mean_and_error(&img, c, |i| classify(i) == Some(true));
+        let (m_off, e_off, n_off) = mean_and_error(&img, c, |i| classify(i) == Some(false));
+        assert!(n_on > 100 && n_off > 100);
+        assert_close(
+            &format!("sphere channel {c}"),
+            m_on,
+            e_on,
+            (rho * bg[c]) as f64,
+            2e-3,
+        );
+        assert_close(
+            &format!("background channel {c}"),
+            m_off,
+            e_off.max(1e-7),
+            bg[c] as f64,
+            1e-5,
+        );
+    }
+}
+
+/// A point light of intensity I at the centre of a diffuse sphere of radius R and albedo ρ:
+/// the direct irradiance is I/R², and a sphere spreads each reflected bounce uniformly over
+/// its inside, so L = ρ I / (π R²) · Σ_{k=0}^{D−2} ρ^k.
+#[test]
+fn point_light_at_the_centre_of_a_diffuse_sphere() {
+    let (rho, intensity, radius) = (0.5f32, 2.0f32, 1.5f32);
+    let m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::ZERO);
+    let tris = scenes::icosphere(Vec3::ZERO, radius, 4, true);
+    let light = PunctualLight::Point {
+        position: Vec3::ZERO,
+        intensity: Vec3::splat(intensity),
+    };
+    let scene = scenes::build(
+        vec![(tris, m)],
+        vec![light],
+        scenes::camera(Vec3::new(0.0, 0.0, 0.3), Vec3::new(0.0, 0.0, -1.0), 0.8),
+        None,
+    );
+    let depth = 6u32;
+    let (img, _) = render(&scene, 24, 32, depth);
+    let series: f64 = (0..depth - 1).map(|k| (rho as f64).powi(k as i32)).sum();
+    let expected =
+        rho as f64 * intensity as f64 / (std::f64::consts::PI * (radius as f64).powi(2)) * series;
+    let (mean, err, _) = mean_and_error(&img, 0, |_| true);
+    // The icosphere's faces sit up to 0.2% inside the sphere: allow 1% for tessellation.
+    assert_close("point light in a sphere", mean, err, expected, 1e-2);
+}

@@ -1,0 +1,11 @@
+//! GPU tests, all on one shared device (lavapipe in CI). One binary with modules, so wgpu is
+//! linked once. A missing adapter fails these tests; it never skips them.
+
+mod harness;
+mod scenes;
+
+mod bsdf;
+mod bvh;
+mod chi2;
+mod furnace;
+mod render;

@@ -9,11 +9,14 @@ struct BsdfSample {
     weight: vec3<f32>,
     // Solid-angle pdf; 0 when a delta lobe was sampled.
     pdf: f32,
+    // η_transmitted / η_incident of a sampled refraction, 1 otherwise. Russian roulette uses
+    // Π η² to undo the 1/η² radiance scaling, which says nothing about a path's worth.
+    eta: f32,
     valid: bool,
 }
 
 fn bsdf_sample_none() -> BsdfSample {
-    return BsdfSample(vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0), 0.0, false);
+    return BsdfSample(vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0), 0.0, 1.0, false);
 }
 
 fn schlick_fresnel(f0: vec3<f32>, cos_theta: f32) -> vec3<f32> {
@@ -150,21 +153,21 @@ fn finish_smooth_sample(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) 
     if pdf <= 0.0 {
         return bsdf_sample_none();
     }
-    return BsdfSample(wi, bsdf_eval_cos(m, wo, wi, front) / pdf, pdf, true);
+    return BsdfSample(wi, bsdf_eval_cos(m, wo, wi, front) / pdf, pdf, 1.0, true);
 }
 
 fn sample_smooth_dielectric(m: Material, wo: vec3<f32>, front: bool, u: f32, mode: u32) -> BsdfSample {
     let eta = select(1.0 / m.ior, m.ior, front);
     let f = fresnel_dielectric(wo.z, eta);
     if u < f {
-        return BsdfSample(reflect_local(wo), vec3<f32>(1.0), 0.0, true);
+        return BsdfSample(reflect_local(wo), vec3<f32>(1.0), 0.0, 1.0, true);
     }
     let sin2_t = (1.0 - wo.z * wo.z) / (eta * eta);
     let cos_t = sqrt(max(0.0, 1.0 - sin2_t));
     let wi = normalize(vec3<f32>(-wo.x / eta, -wo.y / eta, -cos_t));
     // Radiance is scaled by 1/η² across the interface; importance is not (the adjoint BSDF).
     let scale = select(1.0, 1.0 / (eta * eta), mode == MODE_RADIANCE);
-    return BsdfSample(wi, vec3<f32>(scale), 0.0, true);
+    return BsdfSample(wi, vec3<f32>(scale), 0.0, eta, true);
 }
 
 fn sample_thin_dielectric(m: Material, wo: vec3<f32>, u: f32) -> BsdfSample {
@@ -173,9 +176,9 @@ fn sample_thin_dielectric(m: Material, wo: vec3<f32>, u: f32) -> BsdfSample {
     let t = 1.0 - r;
     let r_total = select(r + t * t * r / (1.0 - r * r), 1.0, r >= 1.0);
     if u < r_total {
-        return BsdfSample(reflect_local(wo), vec3<f32>(1.0), 0.0, true);
+        return BsdfSample(reflect_local(wo), vec3<f32>(1.0), 0.0, 1.0, true);
     }
-    return BsdfSample(-wo, vec3<f32>(1.0), 0.0, true);
+    return BsdfSample(-wo, vec3<f32>(1.0), 0.0, 1.0, true);
 }
 
 // Samples wi given wo (local frame, wo.z > 0 expected); u: three uniform numbers.
@@ -200,7 +203,7 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
             return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
         }
         case BSDF_SMOOTH_CONDUCTOR: {
-            return BsdfSample(reflect_local(wo), schlick_fresnel(m.base_color.rgb, wo.z), 0.0, true);
+            return BsdfSample(reflect_local(wo), schlick_fresnel(m.base_color.rgb, wo.z), 0.0, 1.0, true);
         }
         case BSDF_ROUGH_CONDUCTOR: {
             let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
@@ -212,7 +215,7 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
             if u.z < p_coat {
                 if plastic_is_smooth(m) {
                     let fo = schlick_fresnel1(m.coat_f0, wo.z);
-                    return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, true);
+                    return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, 1.0, true);
                 }
                 let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
                 return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);

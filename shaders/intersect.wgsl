@@ -3,9 +3,18 @@
 // ch. 6). Tested against the f64 reference in src/scene/bvh.rs. Pure: no bindings.
 
 // Per-ray constants of the watertight test: the axis permutation and the shear.
+// The permutation is applied with selects rather than dynamic vector indexing: on SIMD
+// backends such as lavapipe a per-lane dynamic index spills the vector to memory.
 struct RayShear {
-    k: vec3<u32>,       // kx, ky, kz (kz = the dominant axis of the direction)
+    kz: u32,            // the dominant axis of the direction
+    swap: bool,         // kx and ky swapped, to keep the winding when dir[kz] < 0
     s: vec3<f32>,       // Sx, Sy, Sz
+}
+
+// (v[kx], v[ky], v[kz]) with kx = kz + 1, ky = kx + 1 (mod 3), then kx and ky swapped.
+fn permute_axes(v: vec3<f32>, kz: u32, swap: bool) -> vec3<f32> {
+    let p = select(select(v.xyz, v.zxy, kz == 1u), v.yzx, kz == 0u);
+    return select(p, vec3<f32>(p.y, p.x, p.z), swap);
 }
 
 fn ray_shear(dir: vec3<f32>) -> RayShear {
@@ -16,28 +25,23 @@ fn ray_shear(dir: vec3<f32>) -> RayShear {
     } else if a.z > a.x && a.z > a.y {
         kz = 2u;
     }
-    var kx = (kz + 1u) % 3u;
-    var ky = (kx + 1u) % 3u;
-    if dir[kz] < 0.0 {
-        let t = kx;
-        kx = ky;
-        ky = t;
-    }
-    let dz = dir[kz];
-    return RayShear(vec3<u32>(kx, ky, kz), vec3<f32>(dir[kx] / dz, dir[ky] / dz, 1.0 / dz));
+    let d = permute_axes(dir, kz, false);
+    let swap = d.z < 0.0;
+    let ds = permute_axes(dir, kz, swap);
+    return RayShear(kz, swap, vec3<f32>(ds.x / ds.z, ds.y / ds.z, 1.0 / ds.z));
 }
 
 // Returns (t, b1, b2) of a hit with t in (0, t_max), else t = -1. Double-sided.
 fn intersect_triangle(org: vec3<f32>, sh: RayShear, v0: vec3<f32>, v1: vec3<f32>, v2: vec3<f32>, t_max: f32) -> vec3<f32> {
-    let a = v0 - org;
-    let b = v1 - org;
-    let c = v2 - org;
-    let ax = a[sh.k.x] - sh.s.x * a[sh.k.z];
-    let ay = a[sh.k.y] - sh.s.y * a[sh.k.z];
-    let bx = b[sh.k.x] - sh.s.x * b[sh.k.z];
-    let by = b[sh.k.y] - sh.s.y * b[sh.k.z];
-    let cx = c[sh.k.x] - sh.s.x * c[sh.k.z];
-    let cy = c[sh.k.y] - sh.s.y * c[sh.k.z];
+    let a = permute_axes(v0 - org, sh.kz, sh.swap);
+    let b = permute_axes(v1 - org, sh.kz, sh.swap);
+    let c = permute_axes(v2 - org, sh.kz, sh.swap);
+    let ax = a.x - sh.s.x * a.z;
+    let ay = a.y - sh.s.y * a.z;
+    let bx = b.x - sh.s.x * b.z;
+    let by = b.y - sh.s.y * b.z;
+    let cx = c.x - sh.s.x * c.z;
+    let cy = c.y - sh.s.y * c.z;
     let u = cx * by - cy * bx;
     let v = ax * cy - ay * cx;
     let w = bx * ay - by * ax;
@@ -48,9 +52,9 @@ fn intersect_triangle(org: vec3<f32>, sh: RayShear, v0: vec3<f32>, v1: vec3<f32>
     if det == 0.0 {
         return vec3<f32>(-1.0, 0.0, 0.0);
     }
-    let az = sh.s.z * a[sh.k.z];
-    let bz = sh.s.z * b[sh.k.z];
-    let cz = sh.s.z * c[sh.k.z];
+    let az = sh.s.z * a.z;
+    let bz = sh.s.z * b.z;
+    let cz = sh.s.z * c.z;
     let t_scaled = u * az + v * bz + w * cz;
     // Sign-corrected range test without a division: 0 < t_scaled/det < t_max.
     let sgn = select(1.0, -1.0, det < 0.0);

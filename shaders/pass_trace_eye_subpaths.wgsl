@@ -26,6 +26,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
     var beta = vec3<f32>(1.0);
     // 0 marks a predecessor that no other technique can reach (the camera, a delta lobe).
     var pdf_fwd = 0.0;
+    var eta_scale = 1.0;
     var count = 0u;
     let base = local * params.max_depth;
     var rays = 0u;
@@ -76,9 +77,10 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         }
         beta *= s.weight;
         pdf_fwd = s.pdf;
+        eta_scale *= s.eta * s.eta;
 
         if depth >= params.rr_depth {
-            let survive = min(max3(beta), 0.95);
+            let survive = min(max3(beta) * eta_scale, 0.95);
             if rng_1d(&rng) >= survive {
                 break;
             }

@@ -31,15 +31,34 @@ pub enum Command {
 pub struct CompareArgs {
     pub test: std::path::PathBuf,
     pub reference: std::path::PathBuf,
+    /// Restrict the metrics to the pixels that are white (> 127) in this PNG.
+    #[arg(long)]
+    pub mask: Option<std::path::PathBuf>,
+    /// Invert the mask (compare where it is black).
+    #[arg(long, requires = "mask")]
+    pub invert_mask: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
 }
 
+fn read_mask(path: &std::path::Path, invert: bool) -> Result<Vec<bool>> {
+    use anyhow::Context;
+    let img = image::open(path)
+        .with_context(|| format!("reading the mask {}", path.display()))?
+        .to_luma8();
+    Ok(img.pixels().map(|p| (p.0[0] > 127) != invert).collect())
+}
+
 fn compare(args: CompareArgs) -> Result<()> {
     let test = crate::image::read_exr(&args.test)?;
     let reference = crate::image::read_exr(&args.reference)?;
-    let m = crate::image::metrics::compare(&test, &reference, None).map_err(|e| {
+    let mask = args
+        .mask
+        .as_deref()
+        .map(|m| read_mask(m, args.invert_mask))
+        .transpose()?;
+    let m = crate::image::metrics::compare(&test, &reference, mask.as_deref()).map_err(|e| {
         anyhow::anyhow!(
             "{} against {}: {e}",
             args.test.display(),
@@ -49,6 +68,7 @@ fn compare(args: CompareArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&m)?);
     } else {
+        println!("pixels  {}", m.pixels);
         println!("RMSE    {:.6}", m.rmse);
         println!("relMSE  {:.6}", m.rel_mse);
         println!("MAPE    {:.6}", m.mape);

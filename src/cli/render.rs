@@ -35,6 +35,9 @@ pub struct RenderArgs {
     pub max_depth: u32,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
+    /// Russian roulette starts after this many path vertices (Mitsuba's rr_depth).
+    #[arg(long, default_value_t = 5)]
+    pub rr_depth: u32,
     /// Output image(s): .png (tonemapped sRGB) or .exr (linear float). Repeatable.
     #[arg(short = 'o', long = "output", default_value = "render.png")]
     pub outputs: Vec<PathBuf>,
@@ -117,7 +120,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         max_depth: args.max_depth,
         seed: args.seed,
         algorithm: args.algo,
-        ..RenderSettings::default()
+        rr_depth: args.rr_depth,
     };
     let mut renderer = Renderer::new(&ctx, &scene, settings)?;
 

@@ -170,3 +170,93 @@ fn point_light_at_the_centre_of_a_diffuse_sphere() {
     // The icosphere's faces sit up to 0.2% inside the sphere: allow 1% for tessellation.
     assert_close("point light in a sphere", mean, err, expected, 1e-2);
 }
+
+/// Direct lighting (max depth 2) of a Lambertian floor by each punctual light kind against
+/// the closed form per pixel: L = ρ/π · E, with E = I·falloff·cosθ/d² for point and spot
+/// lights and E = E⊥·cosθ for a directional light.
+#[test]
+fn punctual_lights_on_a_diffuse_floor_match_the_closed_form() {
+    let rho = 0.7f32;
+    let floor = scenes::quad(
+        Vec3::new(-6.0, 0.0, 6.0),
+        Vec3::new(12.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, -12.0),
+    );
+    let (ci, co) = (20f32.to_radians().cos(), 35f32.to_radians().cos());
+    let spot_dir = Vec3::new(0.3, -1.0, 0.1).normalize();
+    let sun_dir = Vec3::new(0.4, -1.0, -0.3).normalize();
+    let lights = [
+        PunctualLight::Point {
+            position: Vec3::new(0.5, 1.5, -0.3),
+            intensity: Vec3::splat(3.0),
+        },
+        PunctualLight::Spot {
+            position: Vec3::new(-0.4, 2.0, 0.2),
+            direction: spot_dir,
+            intensity: Vec3::splat(5.0),
+            cos_inner: ci,
+            cos_outer: co,
+        },
+        PunctualLight::Directional {
+            direction: sun_dir,
+            irradiance: Vec3::splat(1.5),
+        },
+    ];
+    for light in lights {
+        let m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::ZERO);
+        let cam = scenes::camera(Vec3::new(0.0, 4.0, 0.01), Vec3::ZERO, 1.0);
+        let scene = scenes::build(vec![(floor.clone(), m)], vec![light], cam.clone(), None);
+        let size = 32u32;
+        let (img, _) = render(&scene, size, 16, 2);
+        let tan = (0.5 * cam.yfov).tan();
+        let (mut got, mut want) = (0.0f64, 0.0f64);
+        for i in 0..(size * size) as usize {
+            let (x, y) = ((i as u32 % size) as f32, (i as u32 / size) as f32);
+            let ndc = Vec3::new(
+                (2.0 * (x + 0.5) / size as f32 - 1.0) * tan,
+                (1.0 - 2.0 * (y + 0.5) / size as f32) * tan,
+                -1.0,
+            );
+            let d = cam.camera_to_world.transform_vector3(ndc).normalize();
+            let o = cam.camera_to_world.w_axis.truncate();
+            let p = o + d * (-o.y / d.y);
+            let e = match light {
+                PunctualLight::Point {
+                    position,
+                    intensity,
+                } => {
+                    let l = position - p;
+                    intensity.x * l.normalize().y / l.length_squared()
+                }
+                PunctualLight::Spot {
+                    position,
+                    direction,
+                    intensity,
+                    cos_inner,
+                    cos_outer,
+                } => {
+                    let l = position - p;
+                    let t = ((-l.normalize().dot(direction) - cos_outer) / (cos_inner - cos_outer))
+                        .clamp(0.0, 1.0);
+                    intensity.x * t * t * l.normalize().y / l.length_squared()
+                }
+                PunctualLight::Directional {
+                    direction,
+                    irradiance,
+                } => irradiance.x * (-direction.y).max(0.0),
+            };
+            want += (rho / std::f32::consts::PI * e) as f64;
+            got += img[i][0] as f64;
+        }
+        let rel = (got - want).abs() / want;
+        eprintln!(
+            "{light:?}: image mean {:.5}, closed form {:.5}",
+            got / 1024.0,
+            want / 1024.0
+        );
+        assert!(
+            rel < 5e-3,
+            "{light:?}: image sum {got} against the closed form {want} ({rel:.2e})"
+        );
+    }
+}

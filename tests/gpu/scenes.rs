@@ -125,3 +125,8 @@ pub fn build(
     }
     s
 }
+
+/// A quad (two triangles) with corners p, p+u, p+u+v, p+v; front face along u × v.
+pub fn quad(p: Vec3, u: Vec3, v: Vec3) -> Vec<[Vec3; 3]> {
+    vec![[p, p + u, p + u + v], [p, p + u + v, p + v]]
+}

@@ -169,3 +169,18 @@ fn interrupt_writes_the_accumulated_image() {
     assert_eq!(stats["interrupted"], true);
     assert!(stats["spp"].as_u64().unwrap() >= 1);
 }
+
+/// With no usable adapter the error says how to get one.
+#[test]
+fn no_adapter_explains_how_to_get_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_bidir"))
+        .args(["render", "--width", "8", "--height", "8", "--spp", "1"])
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_clean_failure(&o, &["no GPU adapter", "mesa-vulkan-drivers"]);
+}

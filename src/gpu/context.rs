@@ -23,7 +23,9 @@ impl GpuContext {
     /// Opens a device. `adapter_name` selects by a case-insensitive substring of the adapter
     /// name; otherwise a hardware adapter is preferred over a software one.
     pub fn new(adapter_name: Option<&str>) -> Result<GpuContext> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        // WGPU_BACKEND and the other standard wgpu variables may restrict the backends.
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
         if adapters.is_empty() {
             bail!("{NO_ADAPTER_HELP}");

@@ -210,7 +210,7 @@ fn punctual_lights_on_a_diffuse_floor_match_the_closed_form() {
         let (img, _) = render(&scene, size, 16, 2);
         let tan = (0.5 * cam.yfov).tan();
         let (mut got, mut want) = (0.0f64, 0.0f64);
-        for i in 0..(size * size) as usize {
+        for (i, px) in img.iter().enumerate() {
             let (x, y) = ((i as u32 % size) as f32, (i as u32 / size) as f32);
             let ndc = Vec3::new(
                 (2.0 * (x + 0.5) / size as f32 - 1.0) * tan,
@@ -246,7 +246,7 @@ fn punctual_lights_on_a_diffuse_floor_match_the_closed_form() {
                 } => irradiance.x * (-direction.y).max(0.0),
             };
             want += (rho / std::f32::consts::PI * e) as f64;
-            got += img[i][0] as f64;
+            got += px[0] as f64;
         }
         let rel = (got - want).abs() / want;
         eprintln!(

@@ -5,8 +5,10 @@
 
 pub mod builtin;
 pub mod bvh;
+mod gltf_data;
 pub mod gltf_import;
 pub mod lights;
+mod ray_triangle;
 
 use glam::{Mat4, Vec3};
 

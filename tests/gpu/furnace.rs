@@ -37,6 +37,19 @@ fn render(
     (r.read_image().unwrap(), r)
 }
 
+/// Origin and unit direction of the ray through the centre of pixel `i` of a square image.
+fn pixel_centre_ray(cam: &bidir::scene::Camera, size: u32, i: usize) -> (Vec3, Vec3) {
+    let tan = (0.5 * cam.yfov).tan();
+    let (x, y) = ((i as u32 % size) as f32, (i as u32 / size) as f32);
+    let ndc = Vec3::new(
+        (2.0 * (x + 0.5) / size as f32 - 1.0) * tan,
+        (1.0 - 2.0 * (y + 0.5) / size as f32) * tan,
+        -1.0,
+    );
+    let d = cam.camera_to_world.transform_vector3(ndc).normalize();
+    (cam.camera_to_world.w_axis.truncate(), d)
+}
+
 /// Mean and standard error of channel `c` over the pixels where `keep` holds.
 fn mean_and_error(img: &[[f32; 4]], c: usize, keep: impl Fn(usize) -> bool) -> (f64, f64, usize) {
     let v: Vec<f64> = img
@@ -102,16 +115,8 @@ fn diffuse_sphere_under_a_constant_background() {
     // Classify pixels by their centre ray (exact sphere, radius slightly inside the mesh's
     // circumradius; pixels near the silhouette are left out).
     let cam = &scene.camera;
-    let tan = (0.5 * cam.yfov).tan();
     let classify = |i: usize| -> Option<bool> {
-        let (x, y) = ((i as u32 % size) as f32, (i as u32 / size) as f32);
-        let ndc = Vec3::new(
-            (2.0 * (x + 0.5) / size as f32 - 1.0) * tan,
-            (1.0 - 2.0 * (y + 0.5) / size as f32) * tan,
-            -1.0,
-        );
-        let d = cam.camera_to_world.transform_vector3(ndc).normalize();
-        let o = cam.camera_to_world.w_axis.truncate();
+        let (o, d) = pixel_centre_ray(cam, size, i);
         let b = o.dot(d);
         let miss_distance = (o.length_squared() - b * b).max(0.0).sqrt();
         if miss_distance < 0.9 {
@@ -208,17 +213,9 @@ fn punctual_lights_on_a_diffuse_floor_match_the_closed_form() {
         let scene = scenes::build(vec![(floor.clone(), m)], vec![light], cam.clone(), None);
         let size = 32u32;
         let (img, _) = render(&scene, size, 16, 2);
-        let tan = (0.5 * cam.yfov).tan();
         let (mut got, mut want) = (0.0f64, 0.0f64);
         for (i, px) in img.iter().enumerate() {
-            let (x, y) = ((i as u32 % size) as f32, (i as u32 / size) as f32);
-            let ndc = Vec3::new(
-                (2.0 * (x + 0.5) / size as f32 - 1.0) * tan,
-                (1.0 - 2.0 * (y + 0.5) / size as f32) * tan,
-                -1.0,
-            );
-            let d = cam.camera_to_world.transform_vector3(ndc).normalize();
-            let o = cam.camera_to_world.w_axis.truncate();
+            let (o, d) = pixel_centre_ray(&cam, size, i);
             let p = o + d * (-o.y / d.y);
             let e = match light {
                 PunctualLight::Point {

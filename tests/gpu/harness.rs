@@ -3,7 +3,7 @@
 //! renderer). Pattern of wgpu's own tests/wgpu-gpu/shader harness.
 
 use bidir::gpu::GpuContext;
-use bidir::gpu::pipelines::dispatch_size;
+use bidir::gpu::pipelines::{dispatch_size, storage_entry};
 use bidir::gpu::readback::read_buffer;
 use bidir::gpu::shaders::{pure_modules, scene_modules};
 use bidir::render::Renderer;
@@ -33,19 +33,6 @@ fn t_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
 }}
 "#
     )
-}
-
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
 }
 
 /// Runs `kernel` (WGSL defining `fn test_kernel(i: u32, x: vec4<f32>)`, which writes with

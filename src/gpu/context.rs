@@ -79,11 +79,12 @@ impl GpuContext {
         })
     }
 
-    /// "name (driver driver_info)", for logs and stats.
+    /// The adapter name, for logs and stats.
     pub fn adapter_label(&self) -> String {
         self.info.name.clone()
     }
 
+    /// "driver driver_info", for logs and stats.
     pub fn driver_label(&self) -> String {
         format!("{} {}", self.info.driver, self.info.driver_info)
             .trim()

@@ -169,7 +169,7 @@ impl SceneBuffers {
         let light_count = lights.len() as u32;
         // Bindings may not be empty: pad with one inert entry.
         if lights.is_empty() {
-            lights.push(GpuLight::zeroed_light());
+            lights.push(bytemuck::Zeroable::zeroed());
             cdf = vec![0.0, 1.0];
         }
         let limit = device.limits().max_storage_buffer_binding_size;
@@ -203,11 +203,5 @@ impl SceneBuffers {
             background_light: set.background.map(|b| b as u32),
             bytes,
         })
-    }
-}
-
-impl GpuLight {
-    fn zeroed_light() -> GpuLight {
-        bytemuck::Zeroable::zeroed()
     }
 }

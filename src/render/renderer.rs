@@ -353,7 +353,8 @@ impl Renderer {
         let mut slot = 0u32;
         for _ in 0..iterations {
             self.samples += 1;
-            for &(offset, count) in &self.waves.clone() {
+            for wave in 0..self.waves.len() {
+                let (offset, count) = self.waves[wave];
                 let mut p = self.base_params;
                 p.iteration = self.samples - 1;
                 p.sample_index = self.samples;

@@ -1,9 +1,8 @@
 //! Ray queries on the GPU against the CPU: the watertight WGSL triangle test against the f64
 //! reference, and BVH traversal (closest and any hit) against brute force on random rays.
 
-use crate::harness::{TestRng, ctx, run_pure, run_with_scene};
+use crate::harness::{TestRng, run_pure, run_with_scene, scene_renderer};
 use crate::scenes;
-use bidir::render::{RenderSettings, Renderer};
 use bidir::scene::BsdfKind;
 use bidir::scene::bvh::{Bvh, intersect_brute_force};
 use glam::Vec3;
@@ -99,8 +98,6 @@ fn gpu_bvh_traversal_matches_brute_force() {
     let mut tris = Vec::new();
     for _ in 0..3000 {
         let c = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * 4.0 - 2.0;
-        let e = || Vec3::new(0.0, 0.0, 0.0);
-        let _ = e;
         let mut r = || Vec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * 0.6;
         tris.push([c + r(), c + r(), c + r()]);
     }
@@ -113,16 +110,7 @@ fn gpu_bvh_traversal_matches_brute_force() {
         scenes::camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 0.8),
         None,
     );
-    let renderer = Renderer::new(
-        ctx(),
-        &scene,
-        RenderSettings {
-            width: 8,
-            height: 8,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let renderer = scene_renderer(&scene);
     let bvh = Bvh::build(&tris);
     let mut inputs = Vec::new();
     for _ in 0..4000 {
@@ -172,7 +160,8 @@ fn gpu_bvh_traversal_matches_brute_force() {
                 let gpu_orig = if gpu_tri == u32::MAX {
                     u32::MAX
                 } else {
-                    bvh_order(&renderer, &bvh, gpu_tri)
+                    // The renderer packs triangles in the order of the same deterministic build.
+                    bvh.triangle_order[gpu_tri as usize]
                 };
                 if gpu_orig != tri {
                     // Allowed only where f32 and f64 legitimately differ: a hit within a hair
@@ -201,10 +190,4 @@ fn gpu_bvh_traversal_matches_brute_force() {
         near_edge_disagreements <= 4,
         "{near_edge_disagreements} disagreements"
     );
-}
-
-fn bvh_order(_r: &Renderer, bvh: &Bvh, gpu_index: u32) -> u32 {
-    // The renderer packs triangles in the order of its own BVH build, which is deterministic:
-    // the same as this one.
-    bvh.triangle_order[gpu_index as usize]
 }

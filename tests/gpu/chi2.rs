@@ -2,9 +2,8 @@
 //! over (cosθ, φ) bins and compared with its pdf integrated over the same bins (as Mitsuba's
 //! chi2 tests do). A cell for "no sample" checks that the pdf integrates to the valid mass.
 
-use crate::harness::{TestRng, run_pure, run_with_scene, wgsl_material};
+use crate::harness::{TestRng, run_pure, run_with_scene, scene_renderer, wgsl_material};
 use crate::scenes;
-use bidir::render::{RenderSettings, Renderer};
 use bidir::scene::BsdfKind;
 use bidir::scene::bvh::intersect_triangle_watertight;
 use glam::{DVec3, Vec3};
@@ -244,16 +243,7 @@ fn chi2_area_light_solid_angle() {
         scenes::camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 0.7),
         None,
     );
-    let renderer = Renderer::new(
-        crate::harness::ctx(),
-        &scene,
-        RenderSettings {
-            width: 8,
-            height: 8,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let renderer = scene_renderer(&scene);
     let p = DVec3::new(0.1, 0.0, 0.05);
     let kernel = format!(
         "fn test_kernel(i: u32, x: vec4<f32>) {{

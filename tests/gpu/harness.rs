@@ -6,7 +6,7 @@ use bidir::gpu::GpuContext;
 use bidir::gpu::pipelines::{dispatch_size, storage_entry};
 use bidir::gpu::readback::read_buffer;
 use bidir::gpu::shaders::{pure_modules, scene_modules};
-use bidir::render::Renderer;
+use bidir::render::{RenderSettings, Renderer};
 use std::sync::OnceLock;
 use wgpu::util::DeviceExt;
 
@@ -33,6 +33,16 @@ fn t_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
 }}
 "#
     )
+}
+
+/// A small renderer over `scene`, for kernels that only need its scene bindings.
+pub fn scene_renderer(scene: &bidir::scene::Scene) -> Renderer {
+    let settings = RenderSettings {
+        width: 8,
+        height: 8,
+        ..Default::default()
+    };
+    Renderer::new(ctx(), scene, settings).expect("upload the test scene")
 }
 
 /// Runs `kernel` (WGSL defining `fn test_kernel(i: u32, x: vec4<f32>)`, which writes with

@@ -22,14 +22,23 @@ struct BvhNode {
 @group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
 
 // Eye subpaths: max_depth slots per pixel of the wave.
-@group(1) @binding(0) var<storage, read_write> eye_vertices: array<EyeVertex>;
+@group(1) @binding(0) var<storage, read_write> eye_vertices: array<PathVertex>;
 @group(1) @binding(1) var<storage, read_write> eye_path_lengths: array<u32>;
 // The MIS-weighted contribution of each (pixel, eye vertex) to the pixel.
 @group(1) @binding(2) var<storage, read_write> contributions: array<vec4<f32>>;
 // The running mean over iterations, one per image pixel.
 @group(1) @binding(3) var<storage, read_write> accumulation: array<vec4<f32>>;
-// Counters: [0] = non-finite samples discarded, [1] = rays traced.
+// Counters: [0] = non-finite samples discarded, [1] = rays traced, [2] = non-finite splats
+// discarded, [3] = splats too large for the fixed-point splat buffer.
 @group(1) @binding(4) var<storage, read_write> counters: array<atomic<u32>>;
+// Light subpaths: max_depth slots per light subpath of the wave.
+@group(1) @binding(5) var<storage, read_write> light_vertices: array<PathVertex>;
+@group(1) @binding(6) var<storage, read_write> light_path_lengths: array<u32>;
+// This iteration's eye estimate of each image pixel (all strategies with t ≥ 2).
+@group(1) @binding(7) var<storage, read_write> eye_image: array<vec4<f32>>;
+// Binding 8, the atomic splat buffer, is declared by splat_float.wgsl or splat_fixed.wgsl.
+// Binding 9: the per-technique running means of the strategy images (see strategies.wgsl).
+@group(1) @binding(9) var<storage, read_write> strategy_means: array<vec4<f32>>;
 
 // A flat invocation index over a 2-D dispatch of 64-wide workgroups.
 fn flat_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {

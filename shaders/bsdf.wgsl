@@ -227,3 +227,20 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
         }
     }
 }
+
+// The VERTEX_* flags a path vertex on this material carries.
+fn vertex_flags(m: Material) -> u32 {
+    return select(0u, VERTEX_CONNECTABLE, bsdf_has_smooth_part(m));
+}
+
+// Veach's adjoint correction for shading normals (thesis §5.3): in importance transport
+// (light subpaths), f*(wo, wi) = f(wi, wo)·|wo·ns||wi·ng| / (|wo·ng||wi·ns|), with wo towards
+// the light and wi the direction the light subpath continues in. Without it, light
+// subpaths over smoothed normals carry the wrong energy and BPT disagrees with PT.
+fn shading_normal_correction(wo: vec3<f32>, wi: vec3<f32>, ns: vec3<f32>, ng: vec3<f32>) -> f32 {
+    let den = abs(dot(wo, ng)) * abs(dot(wi, ns));
+    if den <= 0.0 {
+        return 0.0;
+    }
+    return abs(dot(wo, ns)) * abs(dot(wi, ng)) / den;
+}

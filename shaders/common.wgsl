@@ -66,16 +66,33 @@ struct FrameParams {
     background_light: u32,   // index of the background in the light list, or INVALID
     rr_depth: u32,           // Russian roulette starts at this vertex depth
     sample_index: u32,       // 1-based count of samples in the running mean after this one
+    light_path_offset: u32,  // first light subpath of this wave
+    light_path_count: u32,   // light subpaths traced in this wave
+    light_paths: u32,        // light subpaths per iteration, all waves (the t = 1 sample count)
+    algorithm: u32,          // ALGORITHM_*
+    mis_heuristic: u32,      // MIS_BALANCE or MIS_POWER
+    image_plane_dist: f32,   // pinhole to image plane, in pixels: height / (2 tan(yfov/2))
+    strategies: u32,         // 1: also accumulate each (s,t) technique separately
     pad0: u32,
+    pad1: u32,
 }
 
-// One stored eye-subpath vertex. Slot k of a pixel holds the vertex at depth k+1.
-struct EyeVertex {
-    position: vec4<f32>,     // xyz; w = bitcast triangle index, or INVALID for an escaped ray (xyz = direction)
-    throughput: vec4<f32>,   // rgb path throughput up to (excluding) this vertex's BSDF; w = pdf_fwd
-                             // (solid-angle pdf of the direction that reached it; 0 after a delta lobe or the camera)
-    wo: vec4<f32>,           // xyz unit direction towards the previous vertex; w = distance to it
-    normals: vec4<u32>,      // x = oct(shading normal), y = oct(geometric normal), z = material, w = flags
+// Algorithms (src/render/mod.rs Algorithm): which passes run and which techniques compete.
+const ALGORITHM_PT: u32 = 0u;   // eye subpaths, s = 0 and s = 1
+const ALGORITHM_LT: u32 = 1u;   // light subpaths, t = 1 only (every technique has weight 1)
+const ALGORITHM_BPT: u32 = 2u;  // every (s,t), MIS-weighted
+
+// Path vertex flags.
+const VERTEX_CONNECTABLE: u32 = 1u;   // the BSDF has a non-delta part: connections may end here
+const VERTEX_EMITTER: u32 = 2u;       // light subpath slot 0: a point on an area light
+
+// One stored subpath vertex, eye or light. Slot k of a subpath holds its vertex at depth k
+// (light: slot 0 = the emitter point; eye: slot k = depth k+1, the camera is not stored).
+struct PathVertex {
+    position: vec4<f32>,     // xyz; w = bitcast triangle index, or INVALID for an escaped eye ray (xyz = direction)
+    throughput: vec4<f32>,   // rgb subpath throughput up to (excluding) this vertex's BSDF; w = MIS dvcm
+    wo: vec4<f32>,           // xyz unit direction towards the previous vertex; w = MIS dvc
+    normals: vec4<u32>,      // x = oct(shading normal), y = oct(geometric normal), z = material, w = VERTEX_* flags
 }
 
 fn luminance(c: vec3<f32>) -> f32 {
@@ -137,20 +154,4 @@ fn oct_decode(e: u32) -> vec3<f32> {
     n.x += select(t, -t, n.x >= 0.0);
     n.y += select(t, -t, n.y >= 0.0);
     return normalize(n);
-}
-
-// Power heuristic (β = 2) for two strategies, guarded so ∞/∞ never makes a NaN.
-fn mis_power(pdf_a: f32, pdf_b: f32) -> f32 {
-    if pdf_a >= F32_MAX {
-        return 1.0;
-    }
-    let a = pdf_a * pdf_a;
-    let b = pdf_b * pdf_b;
-    if a + b <= 0.0 {
-        return 0.0;
-    }
-    if b >= F32_MAX {
-        return 0.0;
-    }
-    return a / (a + b);
 }

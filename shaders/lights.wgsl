@@ -1,6 +1,7 @@
-// lights.wgsl: sampling a light from a shading point (next-event estimation) and the pdf of
-// reaching an emitter by BSDF sampling, in the same measure, for the MIS weights. Needs
-// bindings.wgsl and scene.wgsl.
+// lights.wgsl: sampling a light from a shading point (next-event estimation), the pdfs of
+// reaching an emitter by BSDF sampling, in the same measure, for the MIS weights, and
+// sampling an emitted ray to start a light subpath. Needs bindings.wgsl, scene.wgsl and
+// mis.wgsl.
 
 struct LightSample {
     wi: vec3<f32>,          // unit direction from the shading point to the light
@@ -9,10 +10,31 @@ struct LightSample {
     li: vec3<f32>,          // incident radiance (area, background), I/d² or irradiance (delta)
     pdf: f32,               // solid-angle pdf including the pick probability; pick alone if delta
     is_delta: bool,
+    // The area pdf with which this light would emit towards the shading point, divided by
+    // the pick and point pdfs that next-event estimation shares with it and without the
+    // receiver's cosine (BPT's MIS multiplies that in): |cos_l|·p_dir/d² for finite lights,
+    // 1/(πR²) for directions at infinity (the disk the emitted rays start on).
+    emission_pdf_ratio: f32,
 }
 
 fn light_sample_none() -> LightSample {
-    return LightSample(vec3<f32>(0.0, 0.0, 1.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, true);
+    return LightSample(vec3<f32>(0.0, 0.0, 1.0), 0.0, vec3<f32>(0.0), vec3<f32>(0.0), 0.0, true, 0.0);
+}
+
+// Solid-angle pdf of an area light's emitted direction at emitter cosine cos_l: cosine
+// weighted, split evenly over both faces when the emitter is double-sided.
+fn area_emission_pdf_dir(double_sided: u32, cos_l: f32) -> f32 {
+    return abs(cos_l) * INV_PI * select(1.0, 0.5, double_sided != 0u);
+}
+
+// Next-event estimation's area pdf of a point on area light `index`, with the pick.
+fn area_light_pdf_a(index: u32) -> f32 {
+    let light = lights[index];
+    return light.radiance.w / light.position.w;
+}
+
+fn disk_pdf(light: Light) -> f32 {
+    return 1.0 / (PI * light.params.w * light.params.w);
 }
 
 fn light_pick_probability(index: u32) -> f32 {
@@ -49,7 +71,8 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
             }
             let pdf = pick * dist2 / (light.position.w * abs(cos_l));
             let q_off = offset_ray_origin(q, select(-n, n, cos_l > 0.0));
-            return LightSample(wi, dist, q_off, light.radiance.rgb, pdf, false);
+            let ratio = area_emission_pdf_dir(light.double_sided, cos_l) / dist2;
+            return LightSample(wi, dist, q_off, light.radiance.rgb, pdf, false, ratio);
         }
         case LIGHT_POINT, LIGHT_SPOT: {
             let d = light.position.xyz - p;
@@ -60,17 +83,21 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
             let dist = sqrt(dist2);
             let wi = d / dist;
             var intensity = light.radiance.rgb;
+            var p_dir = INV_4PI;
             if light.kind == LIGHT_SPOT {
-                intensity *= spot_falloff(dot(-wi, light.direction.xyz), light.params.x, light.direction.w);
+                let cos_axis = dot(-wi, light.direction.xyz);
+                intensity *= spot_falloff(cos_axis, light.params.x, light.direction.w);
+                p_dir = spot_falloff(cos_axis, light.params.x, light.direction.w)
+                    / spot_falloff_integral(light.params.x, light.direction.w);
             }
-            return LightSample(wi, dist, light.position.xyz, intensity / dist2, pick, true);
+            return LightSample(wi, dist, light.position.xyz, intensity / dist2, pick, true, p_dir / dist2);
         }
         case LIGHT_DIRECTIONAL: {
-            return LightSample(-light.direction.xyz, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick, true);
+            return LightSample(-light.direction.xyz, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick, true, disk_pdf(light));
         }
         case LIGHT_BACKGROUND: {
             let wi = square_to_uniform_sphere(u.yz);
-            return LightSample(wi, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick * INV_4PI, false);
+            return LightSample(wi, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick * INV_4PI, false, disk_pdf(light));
         }
         default: {
             return light_sample_none();
@@ -97,4 +124,120 @@ fn background_radiance() -> vec3<f32> {
         return vec3<f32>(0.0);
     }
     return lights[params.background_light].radiance.rgb;
+}
+
+// A ray leaving an emitter: the start of a light subpath.
+struct EmittedRay {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    // Le·cos / pdf of the whole ray (pick, point and direction): the flux it carries.
+    beta: vec3<f32>,
+    mis: MisState,
+    // The ray starts at infinity (directional and background lights): the first segment has
+    // no distance for the MIS conversion.
+    from_infinity: bool,
+    valid: bool,
+    // Area lights only: the emitter point as a light vertex, for the s = 1, t = 1 technique.
+    point: vec3<f32>,
+    normal: vec3<f32>,
+    direct_pdf_a: f32,      // 0 when the light has no such vertex (delta or at infinity)
+    triangle: u32,
+}
+
+fn emitted_ray_none() -> EmittedRay {
+    return EmittedRay(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0), MisState(0.0, 0.0), false, false,
+        vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), 0.0, INVALID);
+}
+
+// Origin on the disk of the scene's bounding sphere facing travel direction d.
+fn disk_origin(light: Light, d: vec3<f32>, u: vec2<f32>) -> vec3<f32> {
+    let f = frame_from_normal(d);
+    let disk = square_to_disk_concentric(u) * light.params.w;
+    return light.params.xyz - d * light.params.w + disk.x * f.t + disk.y * f.b;
+}
+
+// Picks a light by power and samples an emitted ray from it (u0.x picks the light).
+fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
+    if params.light_count == 0u {
+        return emitted_ray_none();
+    }
+    let index = pick_light(u0.x);
+    let light = lights[index];
+    let pick = light.radiance.w;
+    var e = emitted_ray_none();
+    e.valid = true;
+    switch light.kind {
+        case LIGHT_AREA: {
+            let t = light.triangle;
+            let v0 = tri_geometry[3u * t].xyz;
+            let v1 = tri_geometry[3u * t + 1u].xyz;
+            let v2 = tri_geometry[3u * t + 2u].xyz;
+            let b = square_to_triangle(u0.yz);
+            let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
+            let n = normalize(cross(v1 - v0, v2 - v0));
+            // A double-sided emitter picks its face with u1.z.
+            let side = select(1.0, -1.0, light.double_sided != 0u && u1.z < 0.5);
+            let local = square_to_cosine_hemisphere(u1.xy);
+            if local.z <= 0.0 {
+                return emitted_ray_none();
+            }
+            let direct_pdf_a = pick / light.position.w;
+            let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(light.double_sided, local.z);
+            e.dir = to_world(frame_from_normal(side * n), local);
+            e.origin = offset_ray_origin(q, side * n);
+            e.beta = light.radiance.rgb * (local.z / emission_pdf_w);
+            e.mis = mis_light_start(direct_pdf_a, emission_pdf_w, local.z, false, h);
+            e.point = q;
+            e.normal = n;
+            e.direct_pdf_a = direct_pdf_a;
+            e.triangle = t;
+        }
+        case LIGHT_POINT: {
+            e.origin = light.position.xyz;
+            e.dir = square_to_uniform_sphere(u1.xy);
+            e.beta = light.radiance.rgb * (4.0 * PI / pick);
+            e.mis = mis_light_start(pick, pick * INV_4PI, 1.0, true, h);
+        }
+        case LIGHT_SPOT: {
+            let local = square_to_spot_cone(u1, light.params.x, light.direction.w);
+            let p_dir = spot_cone_pdf(local, light.params.x, light.direction.w);
+            if p_dir <= 0.0 {
+                return emitted_ray_none();
+            }
+            e.origin = light.position.xyz;
+            e.dir = to_world(frame_from_normal(light.direction.xyz), local);
+            let falloff = spot_falloff(local.z, light.params.x, light.direction.w);
+            e.beta = light.radiance.rgb * (falloff / (pick * p_dir));
+            e.mis = mis_light_start(pick, pick * p_dir, 1.0, true, h);
+        }
+        case LIGHT_DIRECTIONAL: {
+            let d = light.direction.xyz;
+            e.origin = disk_origin(light, d, u1.xy);
+            e.dir = d;
+            e.beta = light.radiance.rgb / (pick * disk_pdf(light));
+            e.mis = mis_light_start(pick, pick * disk_pdf(light), 1.0, true, h);
+            e.from_infinity = true;
+        }
+        case LIGHT_BACKGROUND: {
+            let d = square_to_uniform_sphere(u1.xy);
+            let emission_pdf_w = pick * INV_4PI * disk_pdf(light);
+            e.origin = disk_origin(light, d, u0.yz);
+            e.dir = d;
+            e.beta = light.radiance.rgb / emission_pdf_w;
+            e.mis = mis_light_start(pick * INV_4PI, emission_pdf_w, 1.0, false, h);
+            e.from_infinity = true;
+        }
+        default: {
+            return emitted_ray_none();
+        }
+    }
+    return e;
+}
+
+// The pdfs an eye subpath's emitter hit needs for its MIS weight (see mis_weight_emitter_hit).
+fn background_emission_pdf_w() -> f32 {
+    if params.background_light == INVALID {
+        return 0.0;
+    }
+    return background_light_pdf() * disk_pdf(lights[params.background_light]);
 }

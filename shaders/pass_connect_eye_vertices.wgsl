@@ -1,69 +1,70 @@
-// Pass "connect_eye_vertices": one invocation per (pixel, eye vertex). It evaluates the
-// strategies that end at that vertex and writes their MIS-weighted sum to contributions:
+// Pass "connect_eye_vertices": one invocation per (pixel, eye vertex). It evaluates every
+// technique whose last eye vertex is this one, and writes their MIS-weighted sum to
+// contributions. For an eye vertex at depth k (t = k + 1 vertices with the camera):
 //   s = 0: the eye subpath itself reached an emitter (or escaped to the background);
-//   s = 1: next-event estimation, a fresh light sample connected to the vertex.
-// Both are weighted against each other with the power heuristic. A vertex at depth k forms a
-// path of k segments (s = 0) or k + 1 segments (s = 1), so s = 1 stops at depth max_depth − 1.
+//   s = 1: next-event estimation, a fresh light sample connected to the vertex;
+//   s ≥ 2: BPT only, a connection to light vertex s − 1 of the light subpath paired with
+//          this pixel, with a shadow ray, for every s with k + s ≤ max_depth.
+// t = 1 is the splat pass's job. PT evaluates s ∈ {0, 1} with the same weights minus the
+// techniques it lacks (mis.wgsl `connections`).
 
-// Weight of the s = 0 technique for an emitter reached with pdf_fwd, where NEE would have
-// had pdf_light (both solid angle at the previous vertex).
-fn weight_emitter_hit(pdf_fwd: f32, pdf_light: f32) -> f32 {
-    if pdf_fwd == 0.0 {
-        return 1.0;   // after the camera or a delta lobe, NEE cannot form this path
-    }
-    return mis_power(pdf_fwd, pdf_light);
+// s = 0 at eye vertex v at depth `depth`: the unweighted estimate and its MIS weight.
+struct EmitterHit {
+    radiance: vec3<f32>,
+    weight: f32,
 }
 
-fn emitted_along_path(v: EyeVertex) -> vec3<f32> {
+fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
     let tri = bitcast<u32>(v.position.w);
     let beta = v.throughput.rgb;
-    let pdf_fwd = v.throughput.w;
+    let h = params.mis_heuristic;
+    let connections = params.algorithm == ALGORITHM_BPT;
     if tri == INVALID {
-        return beta * background_radiance() * weight_emitter_hit(pdf_fwd, background_light_pdf());
+        // No technique splats the background itself, so a directly seen background has weight 1.
+        var w = 1.0;
+        if depth > 1u {
+            w = mis_weight_emitter_hit(vertex_mis_state(v), background_light_pdf(), background_emission_pdf_w(), connections, h);
+        }
+        return EmitterHit(beta * background_radiance(), w);
     }
     let m = materials[v.normals.z];
     if max3(m.emission.rgb) <= 0.0 {
-        return vec3<f32>(0.0);
+        return EmitterHit(vec3<f32>(0.0), 0.0);
     }
     let ng = oct_decode(v.normals.y);
     let cos_l = dot(v.wo.xyz, ng);
     if cos_l <= 0.0 && m.double_sided == 0u {
-        return vec3<f32>(0.0);
+        return EmitterHit(vec3<f32>(0.0), 0.0);
     }
     let light = bitcast<u32>(tri_geometry[3u * tri + 1u].w);
     var w = 1.0;
-    if light != INVALID && pdf_fwd != 0.0 {
-        w = mis_power(pdf_fwd, area_light_pdf(light, v.wo.w, cos_l));
+    if light != INVALID {
+        let direct_pdf_a = area_light_pdf_a(light);
+        let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(lights[light].double_sided, cos_l);
+        w = mis_weight_emitter_hit(vertex_mis_state(v), direct_pdf_a, emission_pdf_w, connections, h);
     }
-    return beta * m.emission.rgb * w;
+    return EmitterHit(beta * m.emission.rgb, w);
 }
 
-fn next_event_estimate(v: EyeVertex, rng: ptr<function, Rng>) -> vec3<f32> {
-    let m = materials[v.normals.z];
-    if !bsdf_has_smooth_part(m) {
-        return vec3<f32>(0.0);
-    }
-    let p = v.position.xyz;
-    let wo = v.wo.xyz;
-    let ng = oct_decode(v.normals.y);
-    let front = dot(wo, ng) > 0.0;
-    let side = select(-1.0, 1.0, front);
-    let frame = frame_from_normal(side * oct_decode(v.normals.x));
-    let ls = sample_light(p, rng_3d(rng));
+// s = 1: next-event estimation at eye vertex v.
+fn next_event_estimate(v: PathVertex, rng: ptr<function, Rng>, pixel: u32, t: u32) -> vec3<f32> {
+    let b = vertex_bsdf(v);
+    let ls = sample_light(b.p, rng_3d(rng));
     if ls.pdf <= 0.0 || max3(ls.li) <= 0.0 {
         return vec3<f32>(0.0);
     }
     // Reflection only: the light must be on wo's geometric side.
-    if dot(ls.wi, ng) * side <= 0.0 {
+    let cos_g = dot(ls.wi, b.ng) * b.side;
+    if cos_g <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let wo_l = to_local(frame, wo);
-    let wi_l = to_local(frame, ls.wi);
-    let f = bsdf_eval_cos(m, wo_l, wi_l, front);
+    let wo_l = to_local(b.frame, b.wo);
+    let wi_l = to_local(b.frame, ls.wi);
+    let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front);
     if max3(f) <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let org = offset_ray_origin(p, side * ng);
+    let org = offset_ray_origin(b.p, b.side * b.ng);
     var occluded: bool;
     if ls.dist >= F32_MAX {
         occluded = trace_occluded(org, ls.wi, F32_MAX);
@@ -76,11 +77,59 @@ fn next_event_estimate(v: EyeVertex, rng: ptr<function, Rng>) -> vec3<f32> {
     if occluded {
         return vec3<f32>(0.0);
     }
-    var w = 1.0;
+    var bsdf_pdf_w = 0.0;
     if !ls.is_delta {
-        w = mis_power(ls.pdf, bsdf_pdf(m, wo_l, wi_l, front));
+        bsdf_pdf_w = bsdf_pdf(b.m, wo_l, wi_l, b.front);
     }
-    return v.throughput.rgb * f * ls.li * (w / ls.pdf);
+    let w = mis_weight_light_sample(vertex_mis_state(v), bsdf_pdf_w, ls.pdf, ls.emission_pdf_ratio * cos_g,
+        bsdf_pdf(b.m, wi_l, wo_l, b.front), params.algorithm == ALGORITHM_BPT, params.mis_heuristic);
+    let unweighted = v.throughput.rgb * f * ls.li / ls.pdf;
+    record_strategy(pixel, 1u, t, unweighted * w, unweighted);
+    return unweighted * w;
+}
+
+// s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point).
+fn connect_vertices(v: PathVertex, lv: PathVertex, pixel: u32, s: u32, t: u32) -> vec3<f32> {
+    let e = vertex_bsdf(v);
+    let l = vertex_bsdf(lv);
+    let d = l.p - e.p;
+    let dist2 = dot(d, d);
+    // Coincident vertices: the geometry term has no finite value to offer.
+    if !(dist2 > 1e-12 * max(dot(e.p, e.p), 1e-20)) {
+        return vec3<f32>(0.0);
+    }
+    let dist = sqrt(dist2);
+    let dir = d / dist;            // eye vertex → light vertex
+    let cos_e = dot(dir, e.ng) * e.side;
+    let cos_l = -dot(dir, l.ng) * l.side;
+    if cos_e <= 0.0 || cos_l <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let e_wo = to_local(e.frame, e.wo);
+    let e_wi = to_local(e.frame, dir);
+    let f_e = bsdf_eval_cos(e.m, e_wo, e_wi, e.front);
+    let l_wo = to_local(l.frame, l.wo);
+    let l_wi = to_local(l.frame, -dir);
+    let f_l = bsdf_eval_cos(l.m, l_wo, l_wi, l.front) * shading_normal_correction(l.wo, -dir, l.ns, l.ng);
+    let unweighted = v.throughput.rgb * f_e * lv.throughput.rgb * f_l / dist2;
+    if max3(unweighted) <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let org = offset_ray_origin(e.p, e.side * e.ng);
+    let target_p = offset_ray_origin(l.p, l.side * l.ng);
+    let seg = target_p - org;
+    let seg_len = length(seg);
+    atomicAdd(&counters[1], 1u);
+    if trace_occluded(org, seg / seg_len, seg_len) {
+        return vec3<f32>(0.0);
+    }
+    let h = params.mis_heuristic;
+    let eye_pdf_a = bsdf_pdf(e.m, e_wo, e_wi, e.front) * cos_l / dist2;
+    let light_pdf_a = bsdf_pdf(l.m, l_wo, l_wi, l.front) * cos_e / dist2;
+    let w = mis_weight_connection(vertex_mis_state(v), vertex_mis_state(lv), eye_pdf_a,
+        bsdf_pdf(e.m, e_wi, e_wo, e.front), light_pdf_a, bsdf_pdf(l.m, l_wi, l_wo, l.front), h);
+    record_strategy(pixel, s, t, unweighted * w, unweighted);
+    return unweighted * w;
 }
 
 @compute @workgroup_size(64)
@@ -95,12 +144,35 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         contributions[index] = vec4<f32>(0.0);
         return;
     }
+    let pixel = params.pixel_offset + local;
     let v = eye_vertices[index];
-    var radiance = emitted_along_path(v);
     let depth = slot + 1u;
-    if depth < params.max_depth && bitcast<u32>(v.position.w) != INVALID {
-        var rng = rng_at(params.pixel_offset + local, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
-        radiance += next_event_estimate(v, &rng);
+    let t = depth + 1u;
+    let hit = emitter_hit(v, depth);
+    var radiance = hit.radiance * hit.weight;
+    if max3(hit.radiance) > 0.0 {
+        record_strategy(pixel, 0u, t, radiance, hit.radiance);
+    }
+    if bitcast<u32>(v.position.w) == INVALID || (v.normals.w & VERTEX_CONNECTABLE) == 0u {
+        contributions[index] = vec4<f32>(radiance, 0.0);
+        return;
+    }
+    if depth < params.max_depth {
+        var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
+        radiance += next_event_estimate(v, &rng, pixel, t);
+    }
+    if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
+        let light_path = local % params.light_path_count;
+        let lbase = light_path * params.max_depth;
+        let length = light_path_lengths[light_path];
+        // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
+        let last = min(length, params.max_depth - depth);
+        for (var j = 1u; j < last; j += 1u) {
+            let lv = light_vertices[lbase + j];
+            if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
+                radiance += connect_vertices(v, lv, pixel, j + 1u, t);
+            }
+        }
     }
     contributions[index] = vec4<f32>(radiance, 0.0);
 }

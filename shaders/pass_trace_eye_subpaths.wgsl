@@ -1,7 +1,8 @@
 // Pass "trace_eye_subpaths": one eye subpath per pixel of the wave, from the pinhole camera
 // through BSDF sampling with Russian roulette, up to params.max_depth vertices. Every vertex
-// goes into eye_vertices (slot k = depth k+1) with what the connection pass needs; the path
-// length goes into eye_path_lengths. No radiance is computed here.
+// goes into eye_vertices (slot k = depth k+1) with its throughput and the recursive MIS
+// quantities (mis.wgsl) that the connection pass needs; the path length goes into
+// eye_path_lengths. No radiance is computed here.
 
 fn camera_ray_direction(px: u32, py: u32, jitter: vec2<f32>) -> vec3<f32> {
     // Image rows are stored top first, so +y in NDC is row 0.
@@ -20,13 +21,15 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
     let px = pixel % params.width;
     let py = pixel / params.width;
     var rng = rng_new(pixel, params.iteration, params.seed, STREAM_EYE);
+    let h = params.mis_heuristic;
 
     var org = params.cam_origin.xyz;
     var dir = camera_ray_direction(px, py, rng_2d(&rng));
     var beta = vec3<f32>(1.0);
-    // 0 marks a predecessor that no other technique can reach (the camera, a delta lobe).
-    var pdf_fwd = 0.0;
     var eta_scale = 1.0;
+    // Light tracing competes only in BPT; its sample count enters the camera's MIS start.
+    let light_paths = select(0.0, f32(params.light_paths), params.algorithm == ALGORITHM_BPT);
+    var mis_state = mis_camera_start(camera_pdf_w(dir), light_paths, h);
     var count = 0u;
     let base = local * params.max_depth;
     var rays = 0u;
@@ -36,10 +39,10 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         rays += 1u;
         if hit.tri == INVALID {
             if params.background_light != INVALID {
-                eye_vertices[base + count] = EyeVertex(
+                eye_vertices[base + count] = PathVertex(
                     vec4<f32>(dir, bitcast<f32>(INVALID)),
-                    vec4<f32>(beta, pdf_fwd),
-                    vec4<f32>(-dir, F32_MAX),
+                    vec4<f32>(beta, mis_state.dvcm),
+                    vec4<f32>(-dir, mis_state.dvc),
                     vec4<u32>(0u),
                 );
                 count += 1u;
@@ -48,11 +51,13 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         }
         let sp = surface_at(hit);
         let wo = -dir;
-        eye_vertices[base + count] = EyeVertex(
+        mis_state = mis_after_segment(mis_state, hit.t, abs(dot(wo, sp.ng)), false, h);
+        let m = materials[sp.material];
+        eye_vertices[base + count] = PathVertex(
             vec4<f32>(sp.p, bitcast<f32>(hit.tri)),
-            vec4<f32>(beta, pdf_fwd),
-            vec4<f32>(wo, hit.t),
-            vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), sp.material, 0u),
+            vec4<f32>(beta, mis_state.dvcm),
+            vec4<f32>(wo, mis_state.dvc),
+            vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), sp.material, vertex_flags(m)),
         );
         count += 1u;
         if depth == params.max_depth {
@@ -63,8 +68,8 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         let front = dot(wo, sp.ng) > 0.0;
         let side = select(-1.0, 1.0, front);
         let frame = frame_from_normal(side * sp.ns);
-        let m = materials[sp.material];
-        let s = bsdf_sample(m, to_local(frame, wo), front, rng_3d(&rng), MODE_RADIANCE);
+        let wo_l = to_local(frame, wo);
+        let s = bsdf_sample(m, wo_l, front, rng_3d(&rng), MODE_RADIANCE);
         if !s.valid {
             break;
         }
@@ -76,8 +81,12 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
             break;
         }
         beta *= s.weight;
-        pdf_fwd = s.pdf;
         eta_scale *= s.eta * s.eta;
+        var pdf_rev = 0.0;
+        if s.pdf > 0.0 {
+            pdf_rev = bsdf_pdf(m, s.wi, wo_l, front);
+        }
+        mis_state = mis_after_scatter(mis_state, s.pdf, pdf_rev, abs(wi_side), h);
 
         if depth >= params.rr_depth {
             let survive = min(max3(beta) * eta_scale, 0.95);

@@ -10,6 +10,8 @@ struct Rng {
 // Streams keep the passes' dimensions apart.
 const STREAM_EYE: u32 = 1u;
 const STREAM_CONNECT: u32 = 2u;
+const STREAM_LIGHT: u32 = 3u;
+const STREAM_SPLAT: u32 = 4u;
 const STREAM_TEST: u32 = 15u;
 
 fn pcg4d(v_in: vec4<u32>) -> vec4<u32> {

@@ -69,7 +69,66 @@ fn default_scene_renders_finite_and_lit_with_stats() {
     }
     assert_eq!(stats["spp"], 4);
     assert_eq!(stats["non_finite_samples"], 0);
-    assert_eq!(stats["algo"], "pt");
+    assert_eq!(stats["algo"], "bpt", "BPT is the default algorithm");
+    assert_eq!(stats["mis"], "power");
+}
+
+/// `--strategies DIR` writes one weighted and one unweighted EXR per (s,t) of k = 2..5 and
+/// the two pyramid PNGs; the weighted techniques of the pyramid sum to the image's k = 2..5
+/// part, so their sum cannot exceed the image.
+#[test]
+fn strategies_writes_the_pyramid_and_one_exr_per_technique() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bidir(
+        &[
+            "render",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--spp",
+            "4",
+            "--max-depth",
+            "6",
+            "-o",
+            "out.exr",
+            "--strategies",
+            "st",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let st = dir.path().join("st");
+    for name in ["pyramid_weighted.png", "pyramid_unweighted.png"] {
+        let png = image::open(st.join(name)).unwrap();
+        assert_eq!((png.width(), png.height()), (6 * 16 + 7, 4 * 16 + 5));
+    }
+    let image = bidir::image::read_exr(&dir.path().join("out.exr")).unwrap();
+    let mut sum = [0.0f64; 3];
+    for k in 2..=5u32 {
+        for s in 0..=k {
+            let stem = format!("k{k}_s{s}_t{}", k + 1 - s);
+            let w = bidir::image::read_exr(&st.join(format!("{stem}.exr"))).unwrap();
+            let u = bidir::image::read_exr(&st.join(format!("{stem}_unweighted.exr"))).unwrap();
+            assert_eq!((w.width, w.height), (16, 16));
+            for ((total, wm), um) in sum.iter_mut().zip(w.mean()).zip(u.mean()) {
+                *total += wm;
+                assert!(wm <= um + 1e-6, "{stem}: weighted above unweighted");
+            }
+        }
+    }
+    let mean = image.mean();
+    for c in 0..3 {
+        assert!(
+            sum[c] > 0.2 * mean[c],
+            "the strategies hold almost nothing: {sum:?}"
+        );
+        assert!(
+            sum[c] <= mean[c] * 1.0001,
+            "k = 2..5 exceeds the image: {sum:?} > {mean:?}"
+        );
+    }
 }
 
 #[test]
@@ -104,8 +163,10 @@ fn malformed_and_missing_scenes_fail_cleanly() {
 #[test]
 fn unsupported_options_are_errors_not_fallbacks() {
     let dir = tempfile::tempdir().unwrap();
-    let o = bidir(&["render", "--algo", "bpt", "--spp", "1"], dir.path());
-    assert_clean_failure(&o, &["bpt"]);
+    let o = bidir(&["render", "--algo", "vcm", "--spp", "1"], dir.path());
+    assert_clean_failure(&o, &["vcm"]);
+    let o = bidir(&["render", "--light-paths", "0", "--spp", "1"], dir.path());
+    assert_clean_failure(&o, &["--light-paths"]);
     let o = bidir(&["render", "--spp", "1", "-o", "out.jpg"], dir.path());
     assert_clean_failure(&o, &["out.jpg"]);
     let o = bidir(&["render", "--background", "1,2", "--spp", "1"], dir.path());

@@ -1,6 +1,7 @@
 //! The batch front end: `bidir render` and its arguments.
 
 mod render;
+mod strategies;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};

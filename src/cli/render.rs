@@ -2,8 +2,9 @@
 //! bar, Ctrl-C that keeps what was accumulated, image outputs and a stats file.
 
 use crate::gpu::GpuContext;
+use crate::gpu::shaders::SplatMode;
 use crate::image::{ImageRgb, RenderMetadata, write_image};
-use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
 use crate::scene::builtin::default_scene;
 use crate::scene::{LoadOptions, load_gltf};
 use anyhow::{Context, Result, bail};
@@ -18,8 +19,21 @@ pub struct RenderArgs {
     /// A .gltf or .glb scene; the built-in Cornell box when omitted.
     pub scene: Option<PathBuf>,
     /// Light-transport algorithm.
-    #[arg(long, value_enum, default_value_t = Algorithm::Pt)]
+    #[arg(long, value_enum, default_value_t = Algorithm::Bpt)]
     pub algo: Algorithm,
+    /// MIS heuristic for PT and BPT.
+    #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
+    pub mis: MisHeuristic,
+    /// Light subpaths per iteration (LT and BPT); one per pixel when omitted.
+    #[arg(long)]
+    pub light_paths: Option<u32>,
+    /// Splat arithmetic: float atomics where the adapter has them, else 64-bit fixed point.
+    #[arg(long, value_enum, default_value_t = SplatChoice::Auto)]
+    pub splats: SplatChoice,
+    /// Also write each (s,t) technique of path lengths 2..5 into this folder: one EXR of its
+    /// MIS-weighted and one of its unweighted contribution, and pyramid PNGs of both.
+    #[arg(long, value_name = "DIR")]
+    pub strategies: Option<PathBuf>,
     /// Samples per pixel (the default when neither --spp nor --time is given: 64).
     #[arg(long, conflicts_with = "time")]
     pub spp: Option<u32>,
@@ -61,16 +75,25 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SplatChoice {
+    Auto,
+    Float,
+    Fixed,
+}
+
 #[derive(serde::Serialize)]
 struct Stats<'a> {
     scene: &'a str,
     algo: Algorithm,
+    mis: MisHeuristic,
     spp: u32,
     seconds: f64,
     samples_per_second: f64,
     rays: u64,
     rays_per_second: f64,
     non_finite_samples: u64,
+    splat_overflows: u64,
     width: u32,
     height: u32,
     max_depth: u32,
@@ -121,6 +144,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
         seed: args.seed,
         algorithm: args.algo,
         rr_depth: args.rr_depth,
+        mis: args.mis,
+        light_paths: args.light_paths,
+        splat: match args.splats {
+            SplatChoice::Auto => None,
+            SplatChoice::Float => Some(SplatMode::Float),
+            SplatChoice::Fixed => Some(SplatMode::Fixed),
+        },
+        strategies: args.strategies.is_some(),
     };
     let mut renderer = Renderer::new(&ctx, &scene, settings)?;
 
@@ -178,6 +209,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if counters.non_finite > 0 {
         log::warn!("{} non-finite samples were discarded", counters.non_finite);
     }
+    if counters.splat_overflow > 0 {
+        log::warn!(
+            "{} splats exceeded the fixed-point range and were discarded",
+            counters.splat_overflow
+        );
+    }
     let meta = RenderMetadata {
         spp,
         seed: args.seed,
@@ -188,6 +225,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     for out in &args.outputs {
         write_image(out, &image, &meta, args.exposure)?;
         log::info!("wrote {}", out.display());
+    }
+    if let Some(dir) = &args.strategies {
+        super::strategies::write_strategy_images(dir, &renderer, &meta, args.exposure)?;
+        log::info!("wrote the strategy images to {}", dir.display());
     }
     let samples_per_second = spp as f64 * pixels / seconds.max(1e-9);
     log::info!(
@@ -203,12 +244,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
         let stats = Stats {
             scene: &scene.name,
             algo: args.algo,
+            mis: args.mis,
             spp,
             seconds,
             samples_per_second,
             rays: counters.rays,
             rays_per_second: counters.rays as f64 / seconds.max(1e-9),
             non_finite_samples: counters.non_finite,
+            splat_overflows: counters.splat_overflow,
             width: args.width,
             height: args.height,
             max_depth: args.max_depth,

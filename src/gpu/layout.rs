@@ -52,13 +52,21 @@ pub struct FrameParams {
     pub background_light: u32,
     pub rr_depth: u32,
     pub sample_index: u32,
+    pub light_path_offset: u32,
+    pub light_path_count: u32,
+    pub light_paths: u32,
+    pub algorithm: u32,
+    pub mis_heuristic: u32,
+    pub image_plane_dist: f32,
+    pub strategies: u32,
     pub pad0: u32,
+    pub pad1: u32,
 }
 
-/// `EyeVertex` in common.wgsl.
+/// `PathVertex` in common.wgsl: one stored eye or light subpath vertex.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct EyeVertex {
+pub struct PathVertex {
     pub position: [f32; 4],
     pub throughput: [f32; 4],
     pub wo: [f32; 4],
@@ -116,7 +124,10 @@ mod tests {
 
     #[test]
     fn cpu_and_gpu_struct_layouts_agree() {
-        let src = crate::gpu::shaders::pass_source(crate::gpu::shaders::Pass::ConnectEyeVertices);
+        let src = crate::gpu::shaders::pass_source(
+            crate::gpu::shaders::Pass::ConnectEyeVertices,
+            crate::gpu::shaders::SplatMode::Float,
+        );
         check(
             "Material",
             &src,
@@ -171,20 +182,37 @@ mod tests {
                 ),
                 ("rr_depth", offset_of!(FrameParams, rr_depth)),
                 ("sample_index", offset_of!(FrameParams, sample_index)),
+                (
+                    "light_path_offset",
+                    offset_of!(FrameParams, light_path_offset),
+                ),
+                (
+                    "light_path_count",
+                    offset_of!(FrameParams, light_path_count),
+                ),
+                ("light_paths", offset_of!(FrameParams, light_paths)),
+                ("algorithm", offset_of!(FrameParams, algorithm)),
+                ("mis_heuristic", offset_of!(FrameParams, mis_heuristic)),
+                (
+                    "image_plane_dist",
+                    offset_of!(FrameParams, image_plane_dist),
+                ),
+                ("strategies", offset_of!(FrameParams, strategies)),
                 ("pad0", offset_of!(FrameParams, pad0)),
+                ("pad1", offset_of!(FrameParams, pad1)),
             ],
             size_of::<FrameParams>(),
         );
         check(
-            "EyeVertex",
+            "PathVertex",
             &src,
             &[
-                ("position", offset_of!(EyeVertex, position)),
-                ("throughput", offset_of!(EyeVertex, throughput)),
-                ("wo", offset_of!(EyeVertex, wo)),
-                ("normals", offset_of!(EyeVertex, normals)),
+                ("position", offset_of!(PathVertex, position)),
+                ("throughput", offset_of!(PathVertex, throughput)),
+                ("wo", offset_of!(PathVertex, wo)),
+                ("normals", offset_of!(PathVertex, normals)),
             ],
-            size_of::<EyeVertex>(),
+            size_of::<PathVertex>(),
         );
         check(
             "BvhNode",

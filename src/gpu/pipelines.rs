@@ -1,6 +1,6 @@
 //! Bind group layouts and compute pipelines for the passes (bindings.wgsl is the other side).
 
-use super::shaders::{Pass, pass_source};
+use super::shaders::{Pass, SplatMode, pass_source};
 use std::time::Instant;
 
 /// Group 0: the per-wave parameters (dynamic offset) and the scene; group 1: path state.
@@ -11,6 +11,10 @@ pub struct PassPipelines {
     /// Wall time spent creating the shader modules and pipelines (the driver compiles here).
     pub compile_seconds: f64,
 }
+
+/// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl).
+pub const SCENE_BINDINGS: u32 = 6;
+pub const STATE_BINDINGS: u32 = 10;
 
 /// A compute-visible storage buffer entry of a bind group layout.
 pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
@@ -27,7 +31,7 @@ pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntr
 }
 
 impl PassPipelines {
-    pub fn new(device: &wgpu::Device, params_size: u64) -> PassPipelines {
+    pub fn new(device: &wgpu::Device, params_size: u64, splat: SplatMode) -> PassPipelines {
         let start = Instant::now();
         let mut scene_entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
@@ -39,12 +43,14 @@ impl PassPipelines {
             },
             count: None,
         }];
-        scene_entries.extend((1..=6).map(|b| storage_entry(b, true)));
+        scene_entries.extend((1..=SCENE_BINDINGS).map(|b| storage_entry(b, true)));
         let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &scene_entries,
         });
-        let state_entries: Vec<_> = (0..=4).map(|b| storage_entry(b, false)).collect();
+        let state_entries: Vec<_> = (0..STATE_BINDINGS)
+            .map(|b| storage_entry(b, false))
+            .collect();
         let state_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("path state"),
             entries: &state_entries,
@@ -59,7 +65,7 @@ impl PassPipelines {
             .map(|&pass| {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(pass.entry_point()),
-                    source: wgpu::ShaderSource::Wgsl(pass_source(pass).into()),
+                    source: wgpu::ShaderSource::Wgsl(pass_source(pass, splat).into()),
                 });
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(pass.entry_point()),

@@ -1,6 +1,7 @@
-//! Shader assembly: each pass is one entry-point file plus the pure modules it needs,
-//! concatenated in dependency order. The pure modules (common, rng, sampling, intersect,
-//! bsdf) have no bindings, so the shader unit tests link them on their own.
+//! Shader assembly: each pass is one entry-point file plus the modules it needs, concatenated
+//! in dependency order, with the splat module chosen at pipeline creation. The pure modules
+//! (common, rng, sampling, intersect, bsdf, mis) have no bindings, so the shader unit tests
+//! link them on their own.
 
 /// The WGSL modules, embedded at compile time.
 pub mod modules {
@@ -9,53 +10,119 @@ pub mod modules {
     pub const SAMPLING: &str = include_str!("../../shaders/sampling.wgsl");
     pub const INTERSECT: &str = include_str!("../../shaders/intersect.wgsl");
     pub const BSDF: &str = include_str!("../../shaders/bsdf.wgsl");
+    pub const MIS: &str = include_str!("../../shaders/mis.wgsl");
     pub const BINDINGS: &str = include_str!("../../shaders/bindings.wgsl");
     pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
     pub const LIGHTS: &str = include_str!("../../shaders/lights.wgsl");
+    pub const CAMERA: &str = include_str!("../../shaders/camera.wgsl");
+    pub const PATH_VERTEX: &str = include_str!("../../shaders/path_vertex.wgsl");
+    pub const SPLAT_FLOAT: &str = include_str!("../../shaders/splat_float.wgsl");
+    pub const SPLAT_FIXED: &str = include_str!("../../shaders/splat_fixed.wgsl");
+    pub const STRATEGIES: &str = include_str!("../../shaders/strategies.wgsl");
+    pub const PASS_TRACE_LIGHT_SUBPATHS: &str =
+        include_str!("../../shaders/pass_trace_light_subpaths.wgsl");
     pub const PASS_TRACE_EYE_SUBPATHS: &str =
         include_str!("../../shaders/pass_trace_eye_subpaths.wgsl");
     pub const PASS_CONNECT_EYE_VERTICES: &str =
         include_str!("../../shaders/pass_connect_eye_vertices.wgsl");
-    pub const PASS_ACCUMULATE_ITERATION: &str =
-        include_str!("../../shaders/pass_accumulate_iteration.wgsl");
+    pub const PASS_SPLAT_LIGHT_VERTICES: &str =
+        include_str!("../../shaders/pass_splat_light_vertices.wgsl");
+    pub const PASS_SUM_EYE_CONTRIBUTIONS: &str =
+        include_str!("../../shaders/pass_sum_eye_contributions.wgsl");
+    pub const PASS_RESOLVE_ITERATION: &str =
+        include_str!("../../shaders/pass_resolve_iteration.wgsl");
 }
 
 use modules::*;
 
-/// The compute passes of one iteration, in order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Pass {
-    TraceEyeSubpaths,
-    ConnectEyeVertices,
-    AccumulateIteration,
+/// How the atomic splat buffer adds: `atomic<f32>` where the adapter has
+/// SHADER_FLOAT32_ATOMIC, 64-bit fixed point in u32 pairs everywhere else.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SplatMode {
+    Float,
+    Fixed,
 }
 
+impl SplatMode {
+    fn module(self) -> &'static str {
+        match self {
+            SplatMode::Float => SPLAT_FLOAT,
+            SplatMode::Fixed => SPLAT_FIXED,
+        }
+    }
+
+    /// Bytes per splat entry (three channels).
+    pub fn entry_bytes(self) -> u64 {
+        match self {
+            SplatMode::Float => 12,
+            SplatMode::Fixed => 24,
+        }
+    }
+}
+
+/// The compute passes of one iteration, in order. The first five run per wave of pixels; the
+/// resolve pass runs once over the whole image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Pass {
+    TraceLightSubpaths,
+    TraceEyeSubpaths,
+    ConnectEyeVertices,
+    SplatLightVertices,
+    SumEyeContributions,
+    ResolveIteration,
+}
+
+/// Stand-in for the splat module in passes that never splat.
+const NO_SPLAT: &str = "";
+
 impl Pass {
-    pub const ALL: [Pass; 3] = [
+    pub const ALL: [Pass; 6] = [
+        Pass::TraceLightSubpaths,
         Pass::TraceEyeSubpaths,
         Pass::ConnectEyeVertices,
-        Pass::AccumulateIteration,
+        Pass::SplatLightVertices,
+        Pass::SumEyeContributions,
+        Pass::ResolveIteration,
     ];
 
     /// The entry point, which is also the pass's name in logs and stats.
     pub fn entry_point(self) -> &'static str {
         match self {
+            Pass::TraceLightSubpaths => "trace_light_subpaths",
             Pass::TraceEyeSubpaths => "trace_eye_subpaths",
             Pass::ConnectEyeVertices => "connect_eye_vertices",
-            Pass::AccumulateIteration => "accumulate_iteration",
+            Pass::SplatLightVertices => "splat_light_vertices",
+            Pass::SumEyeContributions => "sum_eye_contributions",
+            Pass::ResolveIteration => "resolve_iteration",
         }
     }
 
+    /// The modules in dependency order; NO_SPLAT marks where the splat module goes.
     fn modules(self) -> &'static [&'static str] {
         match self {
+            Pass::TraceLightSubpaths => &[
+                COMMON,
+                RNG,
+                SAMPLING,
+                INTERSECT,
+                BSDF,
+                MIS,
+                BINDINGS,
+                SCENE,
+                LIGHTS,
+                PASS_TRACE_LIGHT_SUBPATHS,
+            ],
             Pass::TraceEyeSubpaths => &[
                 COMMON,
                 RNG,
                 SAMPLING,
                 INTERSECT,
                 BSDF,
+                MIS,
                 BINDINGS,
                 SCENE,
+                CAMERA,
                 PASS_TRACE_EYE_SUBPATHS,
             ],
             Pass::ConnectEyeVertices => &[
@@ -64,31 +131,61 @@ impl Pass {
                 SAMPLING,
                 INTERSECT,
                 BSDF,
+                MIS,
                 BINDINGS,
                 SCENE,
                 LIGHTS,
+                PATH_VERTEX,
+                NO_SPLAT,
+                STRATEGIES,
                 PASS_CONNECT_EYE_VERTICES,
             ],
-            Pass::AccumulateIteration => &[COMMON, BINDINGS, PASS_ACCUMULATE_ITERATION],
+            Pass::SplatLightVertices => &[
+                COMMON,
+                RNG,
+                SAMPLING,
+                INTERSECT,
+                BSDF,
+                MIS,
+                BINDINGS,
+                SCENE,
+                CAMERA,
+                PATH_VERTEX,
+                NO_SPLAT,
+                STRATEGIES,
+                PASS_SPLAT_LIGHT_VERTICES,
+            ],
+            Pass::SumEyeContributions => &[COMMON, BINDINGS, PASS_SUM_EYE_CONTRIBUTIONS],
+            Pass::ResolveIteration => &[
+                COMMON,
+                BINDINGS,
+                NO_SPLAT,
+                STRATEGIES,
+                PASS_RESOLVE_ITERATION,
+            ],
         }
     }
 }
 
-/// The full WGSL source of a pass.
-pub fn pass_source(pass: Pass) -> String {
-    pass.modules().join("\n")
+/// The full WGSL source of a pass, with the given splat module.
+pub fn pass_source(pass: Pass, splat: SplatMode) -> String {
+    pass.modules()
+        .iter()
+        .map(|&m| if m.is_empty() { splat.module() } else { m })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The pure modules (no bindings), for shader unit tests.
 pub fn pure_modules() -> String {
-    [COMMON, RNG, SAMPLING, INTERSECT, BSDF].join("\n")
+    [COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS].join("\n")
 }
 
 /// The pure modules plus the scene bindings and queries (BVH traversal, lights), for tests
 /// that trace rays against an uploaded scene.
 pub fn scene_modules() -> String {
     [
-        COMMON, RNG, SAMPLING, INTERSECT, BSDF, BINDINGS, SCENE, LIGHTS,
+        COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS, BINDINGS, SCENE, LIGHTS,
     ]
     .join("\n")
 }
@@ -99,13 +196,17 @@ mod tests {
 
     #[test]
     fn every_pass_validates_with_naga() {
-        for pass in Pass::ALL {
-            let src = pass_source(pass);
+        for (pass, splat) in Pass::ALL
+            .into_iter()
+            .flat_map(|p| [(p, SplatMode::Float), (p, SplatMode::Fixed)])
+        {
+            let src = pass_source(pass, splat);
             let module = naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{}: {}", pass.entry_point(), e.emit_to_string(&src)));
             let mut validator = naga::valid::Validator::new(
                 naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::default(),
+                naga::valid::Capabilities::default()
+                    | naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC,
             );
             validator
                 .validate(&module)

@@ -21,8 +21,21 @@ impl ImageRgb {
         }
     }
 
+    /// A black image.
+    pub fn new(width: usize, height: usize) -> ImageRgb {
+        ImageRgb {
+            width,
+            height,
+            pixels: vec![[0.0; 3]; width * height],
+        }
+    }
+
     pub fn get(&self, x: usize, y: usize) -> [f32; 3] {
         self.pixels[y * self.width + x]
+    }
+
+    pub fn set(&mut self, x: usize, y: usize, v: [f32; 3]) {
+        self.pixels[y * self.width + x] = v;
     }
 
     /// Mean of each channel.

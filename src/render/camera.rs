@@ -16,4 +16,6 @@ pub fn set_camera(p: &mut FrameParams, camera: &Camera, width: u32, height: u32)
     p.cam_right = right.extend(0.0).to_array();
     p.cam_up = up.extend(0.0).to_array();
     p.cam_forward = forward.extend(0.0).to_array();
+    // The camera's pdfs are per unit pixel area: the image plane sits this many pixels away.
+    p.image_plane_dist = height as f32 / (2.0 * tan_half);
 }

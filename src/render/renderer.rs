@@ -1,22 +1,26 @@
 //! The progressive renderer: owns the scene on the GPU, the path-state buffers and the
 //! pipelines, and records one iteration as a list of passes:
 //!
-//! 1. `trace_eye_subpaths`   — eye subpaths → eye-vertex buffer
-//! 2. `connect_eye_vertices` — every strategy ending at each eye vertex, MIS-weighted
-//! 3. `accumulate_iteration` — this iteration's samples → running mean
+//! 1. `trace_light_subpaths`  — light subpaths → light-vertex buffer            (LT, BPT)
+//! 2. `trace_eye_subpaths`    — eye subpaths → eye-vertex buffer                (PT, BPT)
+//! 3. `connect_eye_vertices`  — every (s,t) with t ≥ 2 at each eye vertex, MIS  (PT, BPT)
+//! 4. `splat_light_vertices`  — t = 1: light vertices → camera → atomic splats  (LT, BPT)
+//! 5. `sum_eye_contributions` — per-vertex contributions → this iteration's eye image
+//! 6. `resolve_iteration`     — eye image + splats → running mean (once, whole image)
 //!
-//! When the eye-vertex buffer for the whole image would exceed the adapter's storage binding
-//! limit, the image is processed in waves of pixels, each running all three passes.
+//! When the vertex buffers for the whole image would exceed the adapter's storage binding
+//! limit, passes 1–5 run in waves of pixels (and of light subpaths, in proportion).
 
-use super::Algorithm;
 use super::camera::set_camera;
+use super::strategies::Technique;
 use super::timing::PassTimer;
+use super::{Algorithm, MisHeuristic};
 use crate::gpu::GpuContext;
-use crate::gpu::layout::{EyeVertex, FrameParams};
-use crate::gpu::pipelines::{PassPipelines, dispatch_size};
-use crate::gpu::readback::read_buffer;
+use crate::gpu::layout::{FrameParams, PathVertex};
+use crate::gpu::pipelines::{PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, dispatch_size};
+use crate::gpu::readback::{read_buffer, read_buffer_range};
 use crate::gpu::scene_buffers::SceneBuffers;
-use crate::gpu::shaders::Pass;
+use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
 use crate::scene::bvh::Bvh;
 use crate::scene::lights::LightSet;
@@ -33,6 +37,13 @@ pub struct RenderSettings {
     /// Russian roulette starts after this many vertices.
     pub rr_depth: u32,
     pub algorithm: Algorithm,
+    pub mis: MisHeuristic,
+    /// Light subpaths per iteration; None = one per pixel.
+    pub light_paths: Option<u32>,
+    /// The splat buffer's arithmetic; None = float atomics where the adapter has them.
+    pub splat: Option<SplatMode>,
+    /// Also accumulate each (s,t) technique of path lengths 2..5 on its own.
+    pub strategies: bool,
 }
 
 impl Default for RenderSettings {
@@ -43,17 +54,23 @@ impl Default for RenderSettings {
             max_depth: 8,
             seed: 0,
             rr_depth: 5,
-            algorithm: Algorithm::Pt,
+            algorithm: Algorithm::Bpt,
+            mis: MisHeuristic::Power,
+            light_paths: None,
+            splat: None,
+            strategies: false,
         }
     }
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counters {
-    /// Samples that came out NaN or infinite and were discarded.
+    /// Samples and splats that came out NaN or infinite and were discarded.
     pub non_finite: u64,
     /// Rays traced (closest-hit and shadow).
     pub rays: u64,
+    /// Splats too large for the fixed-point splat buffer, discarded.
+    pub splat_overflow: u64,
 }
 
 /// Facts about the setup, for logs and stats.
@@ -68,6 +85,8 @@ pub struct SetupReport {
     pub shader_compile_seconds: f64,
     pub scene_bytes: u64,
     pub waves: usize,
+    pub light_paths: u32,
+    pub splat_mode: Option<SplatMode>,
 }
 
 /// See [`Renderer::scene_bindings`]. Group 0 takes dynamic offset 0.
@@ -89,12 +108,13 @@ pub struct Renderer {
     scene_group: wgpu::BindGroup,
     state_group: wgpu::BindGroup,
     accumulation: wgpu::Buffer,
+    strategy_means: wgpu::Buffer,
     counters: wgpu::Buffer,
     counters_staging: wgpu::Buffer,
     /// GPU counters summed over batches in 64 bits (the GPU's are 32-bit, cleared per batch).
     counter_totals: Counters,
-    /// (first pixel, pixel count) of each wave.
-    waves: Vec<(u32, u32)>,
+    /// Each wave's pixels and light subpaths.
+    waves: Vec<Wave>,
     base_params: FrameParams,
     samples: u32,
     timer: Option<PassTimer>,
@@ -104,6 +124,47 @@ pub struct Renderer {
 }
 
 const PARAM_SLOTS: u32 = 64;
+
+/// A slice of one iteration: a range of pixels and the light subpaths traced with them.
+#[derive(Clone, Copy, Debug)]
+struct Wave {
+    pixel_offset: u32,
+    pixels: u32,
+    light_offset: u32,
+    lights: u32,
+}
+
+/// Splits `pixels` pixels and `lights` light subpaths into waves whose vertex buffers fit
+/// `per_path_bytes`·count ≤ `limit`; pixel waves are multiples of 64.
+fn plan_waves(pixels: u64, lights: u64, per_path_bytes: u64, limit: u64) -> Option<Vec<Wave>> {
+    let max_paths = limit / per_path_bytes;
+    let max_pixels = max_paths / 64 * 64;
+    if max_pixels == 0 {
+        return None;
+    }
+    let n = pixels
+        .div_ceil(max_pixels)
+        .max(lights.div_ceil(max_paths))
+        .max(1);
+    let wave_pixels = pixels.div_ceil(n).next_multiple_of(64).min(max_pixels);
+    let waves: Vec<Wave> = (0..pixels)
+        .step_by(wave_pixels as usize)
+        .map(|start| {
+            let end = (start + wave_pixels).min(pixels);
+            let (l0, l1) = (lights * start / pixels, lights * end / pixels);
+            Wave {
+                pixel_offset: start as u32,
+                pixels: (end - start) as u32,
+                light_offset: l0 as u32,
+                lights: (l1 - l0) as u32,
+            }
+        })
+        .collect();
+    waves
+        .iter()
+        .all(|w| w.lights as u64 <= max_paths)
+        .then_some(waves)
+}
 
 fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry {
@@ -120,9 +181,33 @@ impl Renderer {
         if settings.max_depth == 0 {
             bail!("--max-depth must be at least 1");
         }
+        if settings.light_paths == Some(0) && settings.algorithm.traces_light_subpaths() {
+            bail!(
+                "--light-paths must be at least 1 for --algo {}",
+                settings.algorithm.name()
+            );
+        }
         let device = ctx.device.clone();
         let queue = ctx.queue.clone();
         let limits = device.limits();
+        let needed = SCENE_BINDINGS + STATE_BINDINGS;
+        if limits.max_storage_buffers_per_shader_stage < needed {
+            bail!(
+                "this adapter allows {} storage buffers per shader stage; the passes need {needed}",
+                limits.max_storage_buffers_per_shader_stage
+            );
+        }
+        let has_float_atomics = device
+            .features()
+            .contains(wgpu::Features::SHADER_FLOAT32_ATOMIC);
+        let splat_mode = match settings.splat {
+            None if has_float_atomics => SplatMode::Float,
+            None => SplatMode::Fixed,
+            Some(SplatMode::Float) if !has_float_atomics => bail!(
+                "this adapter has no SHADER_FLOAT32_ATOMIC, so float splats are not available; use fixed-point splats"
+            ),
+            Some(mode) => mode,
+        };
 
         let triangles: Vec<[glam::Vec3; 3]> = (0..scene.triangles.len())
             .map(|i| scene.triangle_positions(i))
@@ -159,51 +244,66 @@ impl Renderer {
                 binding_limit >> 20
             );
         }
-        let vertex_bytes = settings.max_depth as u64 * size_of::<EyeVertex>() as u64;
-        let wave_pixels = ((binding_limit / vertex_bytes) / 64 * 64).min(pixels);
-        if wave_pixels == 0 {
+        let light_paths = if settings.algorithm.traces_light_subpaths() {
+            settings.light_paths.map_or(pixels, u64::from)
+        } else {
+            0
+        };
+        let vertex_bytes = settings.max_depth as u64 * size_of::<PathVertex>() as u64;
+        let Some(waves) = plan_waves(pixels, light_paths, vertex_bytes, binding_limit) else {
             bail!(
-                "--max-depth {} does not fit one eye path in a storage binding",
+                "--max-depth {} does not fit one subpath in a storage binding",
                 settings.max_depth
             );
-        }
-        let waves: Vec<(u32, u32)> = (0..pixels)
-            .step_by(wave_pixels as usize)
-            .map(|start| (start as u32, (pixels - start).min(wave_pixels) as u32))
-            .collect();
-        if waves.len() as u32 > PARAM_SLOTS {
+        };
+        if waves.len() as u32 >= PARAM_SLOTS {
             bail!(
-                "the image needs {} waves; at most {PARAM_SLOTS} are supported",
-                waves.len()
+                "the image needs {} waves; at most {} are supported",
+                waves.len(),
+                PARAM_SLOTS - 1
+            );
+        }
+        let wave_pixels = waves.iter().map(|w| w.pixels as u64).max().unwrap_or(0);
+        let wave_lights = waves.iter().map(|w| w.lights as u64).max().unwrap_or(0);
+        let splat_regions = if settings.strategies {
+            1 + 2 * Technique::COUNT as u64
+        } else {
+            1
+        };
+        let splat_bytes = splat_regions * pixels * splat_mode.entry_bytes();
+        let strategy_bytes = (splat_regions - 1) * pixels * 16;
+        if splat_bytes.max(strategy_bytes) > binding_limit {
+            bail!(
+                "--strategies at {}×{} needs {} MiB of splat buffer, over this adapter's storage binding limit of {} MiB; render the strategy images smaller",
+                settings.width,
+                settings.height,
+                splat_bytes >> 20,
+                binding_limit >> 20
             );
         }
 
-        let storage = |label: &str, size: u64, extra: wgpu::BufferUsages| {
+        let storage = |label: &str, size: u64| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
-                size: size.max(16),
-                usage: wgpu::BufferUsages::STORAGE | extra,
+                // At least one PathVertex: bindings are checked against the struct size.
+                size: size.max(size_of::<PathVertex>() as u64),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
         };
-        let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let eye_vertices = storage(
-            "eye_vertices",
-            wave_pixels * vertex_bytes,
-            wgpu::BufferUsages::COPY_SRC,
-        );
-        let eye_path_lengths = storage(
-            "eye_path_lengths",
-            wave_pixels * 4,
-            wgpu::BufferUsages::COPY_SRC,
-        );
-        let contributions = storage(
-            "contributions",
-            wave_pixels * settings.max_depth as u64 * 16,
-            wgpu::BufferUsages::COPY_SRC,
-        );
-        let accumulation = storage("accumulation", accumulation_bytes, copy);
-        let counters = storage("counters", 16, copy);
+        let depth = settings.max_depth as u64;
+        let eye_vertices = storage("eye_vertices", wave_pixels * vertex_bytes);
+        let eye_path_lengths = storage("eye_path_lengths", wave_pixels * 4);
+        let contributions = storage("contributions", wave_pixels * depth * 16);
+        let accumulation = storage("accumulation", accumulation_bytes);
+        let counters = storage("counters", 16);
+        let light_vertices = storage("light_vertices", wave_lights * vertex_bytes);
+        let light_path_lengths = storage("light_path_lengths", wave_lights * 4);
+        let eye_image = storage("eye_image", pixels * 16);
+        let splats = storage("splats", splat_bytes);
+        let strategy_means = storage("strategy_means", strategy_bytes);
         let counters_staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("counters staging"),
             size: 16,
@@ -221,7 +321,7 @@ impl Renderer {
             mapped_at_creation: false,
         });
 
-        let pipelines = PassPipelines::new(&device, params_size);
+        let pipelines = PassPipelines::new(&device, params_size, splat_mode);
         log::info!("shader compile: {:.2} s", pipelines.compile_seconds);
         let scene_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("scene"),
@@ -252,6 +352,11 @@ impl Renderer {
                 entry(2, &contributions),
                 entry(3, &accumulation),
                 entry(4, &counters),
+                entry(5, &light_vertices),
+                entry(6, &light_path_lengths),
+                entry(7, &eye_image),
+                entry(8, &splats),
+                entry(9, &strategy_means),
             ],
         });
 
@@ -269,6 +374,10 @@ impl Renderer {
         base_params.light_count = scene_buffers.light_count;
         base_params.background_light = scene_buffers.background_light.unwrap_or(u32::MAX);
         base_params.rr_depth = settings.rr_depth;
+        base_params.light_paths = light_paths as u32;
+        base_params.algorithm = settings.algorithm.gpu_code();
+        base_params.mis_heuristic = settings.mis.gpu_code();
+        base_params.strategies = settings.strategies as u32;
 
         let timer = ctx
             .has_timestamps
@@ -283,6 +392,11 @@ impl Renderer {
             shader_compile_seconds: pipelines.compile_seconds,
             scene_bytes: scene_buffers.bytes,
             waves: waves.len(),
+            light_paths: light_paths as u32,
+            splat_mode: settings
+                .algorithm
+                .traces_light_subpaths()
+                .then_some(splat_mode),
         };
         Ok(Renderer {
             device,
@@ -296,6 +410,7 @@ impl Renderer {
             scene_group,
             state_group,
             accumulation,
+            strategy_means,
             counters,
             counters_staging,
             counter_totals: Counters::default(),
@@ -308,15 +423,30 @@ impl Renderer {
         })
     }
 
+    /// The parameters of `wave` (None: the whole image, for the resolve pass) of the
+    /// iteration that brings the sample count to `sample_index`.
+    fn wave_params(&self, wave: Option<Wave>, sample_index: u32) -> FrameParams {
+        let mut p = self.base_params;
+        p.iteration = sample_index - 1;
+        p.sample_index = sample_index;
+        let w = wave.unwrap_or(Wave {
+            pixel_offset: 0,
+            pixels: self.settings.width * self.settings.height,
+            light_offset: 0,
+            lights: 0,
+        });
+        p.pixel_offset = w.pixel_offset;
+        p.pixel_count = w.pixels;
+        p.light_path_offset = w.light_offset;
+        p.light_path_count = w.lights;
+        p
+    }
+
     /// The bind groups of the passes with the parameters of the first wave of the next
     /// iteration written to dynamic offset 0, so a test kernel can query the scene (trace
     /// rays, sample lights) with the renderer's own buffers.
     pub fn scene_bindings(&self) -> SceneBindings<'_> {
-        let mut p = self.base_params;
-        p.iteration = self.samples;
-        p.sample_index = self.samples + 1;
-        p.pixel_offset = self.waves[0].0;
-        p.pixel_count = self.waves[0].1;
+        let p = self.wave_params(Some(self.waves[0]), self.samples + 1);
         self.queue
             .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&p));
         SceneBindings {
@@ -338,7 +468,7 @@ impl Renderer {
 
     /// The most iterations one `render` call can record in one submission.
     pub fn max_iterations_per_submit(&self) -> u32 {
-        (self.param_slots / self.waves.len() as u32).max(1)
+        (self.param_slots / (self.waves.len() as u32 + 1)).max(1)
     }
 
     /// Records and runs `iterations` progressive iterations in one submission, and waits for
@@ -353,20 +483,24 @@ impl Renderer {
         let mut slot = 0u32;
         for _ in 0..iterations {
             self.samples += 1;
-            for wave in 0..self.waves.len() {
-                let (offset, count) = self.waves[wave];
-                let mut p = self.base_params;
-                p.iteration = self.samples - 1;
-                p.sample_index = self.samples;
-                p.pixel_offset = offset;
-                p.pixel_count = count;
+            for wave in 0..=self.waves.len() {
+                let w = self.waves.get(wave).copied();
+                let p = self.wave_params(w, self.samples);
                 let dynamic_offset = slot as u64 * self.params_stride;
                 self.queue.write_buffer(
                     &self.params_buffer,
                     dynamic_offset,
                     bytemuck::bytes_of(&p),
                 );
-                self.encode_wave(&mut encoder, dynamic_offset as u32, count);
+                match w {
+                    Some(w) => self.encode_wave(&mut encoder, dynamic_offset as u32, w),
+                    None => self.encode_pass(
+                        &mut encoder,
+                        dynamic_offset as u32,
+                        Pass::ResolveIteration,
+                        p.pixel_count,
+                    ),
+                }
                 slot += 1;
             }
         }
@@ -386,37 +520,69 @@ impl Renderer {
         {
             let data = slice.get_mapped_range()?;
             let c: &[u32] = bytemuck::cast_slice(&data);
-            self.counter_totals.non_finite += c[0] as u64;
+            self.counter_totals.non_finite += c[0] as u64 + c[2] as u64;
             self.counter_totals.rays += c[1] as u64;
+            self.counter_totals.splat_overflow += c[3] as u64;
         }
         self.counters_staging.unmap();
         Ok(())
     }
 
-    /// The three passes of one wave.
-    fn encode_wave(
+    /// The per-wave passes the algorithm needs.
+    fn encode_wave(&mut self, encoder: &mut wgpu::CommandEncoder, dynamic_offset: u32, w: Wave) {
+        let depth = self.settings.max_depth;
+        let algorithm = self.settings.algorithm;
+        let passes = [
+            (
+                Pass::TraceLightSubpaths,
+                algorithm.traces_light_subpaths(),
+                w.lights,
+            ),
+            (
+                Pass::TraceEyeSubpaths,
+                algorithm.traces_eye_subpaths(),
+                w.pixels,
+            ),
+            (
+                Pass::ConnectEyeVertices,
+                algorithm.traces_eye_subpaths(),
+                w.pixels * depth,
+            ),
+            (
+                Pass::SplatLightVertices,
+                algorithm.traces_light_subpaths(),
+                w.lights * depth,
+            ),
+            (
+                Pass::SumEyeContributions,
+                algorithm.traces_eye_subpaths(),
+                w.pixels,
+            ),
+        ];
+        for (pass, runs, threads) in passes {
+            if runs && threads > 0 {
+                self.encode_pass(encoder, dynamic_offset, pass, threads);
+            }
+        }
+    }
+
+    fn encode_pass(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         dynamic_offset: u32,
-        pixels: u32,
+        pass: Pass,
+        threads: u32,
     ) {
-        let depth = self.settings.max_depth;
-        for pass in Pass::ALL {
-            let threads = match pass {
-                Pass::ConnectEyeVertices => pixels * depth,
-                _ => pixels,
-            };
-            let (x, y) = dispatch_size(threads, self.max_dispatch);
-            let timestamp_writes = self.timer.as_mut().and_then(|t| t.writes(pass));
-            let mut cpass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(pass.entry_point()),
-                timestamp_writes,
-            });
-            cpass.set_pipeline(self.pipelines.get(pass));
-            cpass.set_bind_group(0, &self.scene_group, &[dynamic_offset]);
-            cpass.set_bind_group(1, &self.state_group, &[]);
-            cpass.dispatch_workgroups(x, y, 1);
-        }
+        let (x, y) = dispatch_size(threads, self.max_dispatch);
+        let timestamp_writes = self.timer.as_mut().and_then(|t| t.writes(pass));
+        let mut cpass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(pass.entry_point()),
+            timestamp_writes,
+        });
+        cpass.set_pipeline(self.pipelines.get(pass));
+        cpass.set_bind_group(0, &self.scene_group, &[dynamic_offset]);
+        cpass.set_bind_group(1, &self.state_group, &[]);
+        cpass.dispatch_workgroups(x, y, 1);
     }
 
     /// The running mean, RGBA per pixel (A = 1), top row first.
@@ -426,13 +592,31 @@ impl Renderer {
         Ok(bytemuck::cast_slice(&bytes).to_vec())
     }
 
+    /// The running mean of one technique's weighted or unweighted contribution (rendered
+    /// with `strategies` on), RGBA per pixel.
+    pub fn read_strategy(&self, technique: Technique, unweighted: bool) -> Result<Vec<[f32; 4]>> {
+        if !self.settings.strategies {
+            bail!("the renderer was created without strategy images");
+        }
+        let pixels = self.settings.width as u64 * self.settings.height as u64;
+        let region = 2 * technique.index() as u64 + unweighted as u64;
+        let bytes = read_buffer_range(
+            &self.device,
+            &self.queue,
+            &self.strategy_means,
+            region * pixels * 16,
+            pixels * 16,
+        )?;
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
     /// Counters summed over everything rendered so far.
     pub fn counters(&self) -> Counters {
         self.counter_totals
     }
 
-    /// Mean GPU milliseconds per iteration of each pass (summed over waves), when the adapter
-    /// has timestamp queries.
+    /// Mean GPU milliseconds per iteration of each pass that ran (summed over waves), when
+    /// the adapter has timestamp queries.
     pub fn pass_times_ms(&self) -> Vec<(&'static str, f64)> {
         let Some(timer) = &self.timer else {
             return Vec::new();
@@ -441,6 +625,7 @@ impl Renderer {
         timer
             .totals_ns
             .iter()
+            .filter(|&&(_, _, count)| count > 0)
             .map(|&(pass, ns, _)| (pass.entry_point(), ns * 1e-6 / iterations))
             .collect()
     }

@@ -1,18 +1,22 @@
-//! Analytic scenes rendered end to end with PT: the estimate must match closed-form radiance
-//! within a statistical bound from the per-pixel spread (each pixel is an independent
-//! estimate of the same value, so the image mean has standard error σ_pixel / √pixels).
+//! Analytic scenes rendered end to end with PT, LT and BPT: the estimate must match
+//! closed-form radiance within a statistical bound from the per-pixel spread (each pixel is an
+//! independent estimate of the same value, so the image mean has standard error
+//! σ_pixel / √pixels).
 
 use crate::harness::ctx;
 use crate::scenes;
-use bidir::render::{RenderSettings, Renderer};
+use bidir::render::{Algorithm, RenderSettings, Renderer};
 use bidir::scene::{BsdfKind, PunctualLight};
 use glam::Vec3;
+
+const ALL: [Algorithm; 3] = [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt];
 
 fn render(
     scene: &bidir::scene::Scene,
     size: u32,
     spp: u32,
     max_depth: u32,
+    algorithm: Algorithm,
 ) -> (Vec<[f32; 4]>, Renderer) {
     let mut r = Renderer::new(
         ctx(),
@@ -22,6 +26,7 @@ fn render(
             height: size,
             max_depth,
             seed: 7,
+            algorithm,
             ..Default::default()
         },
     )
@@ -88,16 +93,20 @@ fn white_furnace_inside_an_emissive_sphere() {
         scenes::camera(Vec3::new(0.1, 0.05, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
         None,
     );
-    for depth in [1u32, 2, 5] {
-        let (img, _) = render(&scene, 24, 16, depth);
-        let expected: f64 = (0..depth).map(|k| (rho as f64).powi(k as i32)).sum();
-        let (mean, err, _) = mean_and_error(&img, 1, |_| true);
-        assert_close(&format!("furnace depth {depth}"), mean, err, expected, 1e-4);
+    for algo in ALL {
+        for depth in [1u32, 2, 5] {
+            let (img, _) = render(&scene, 24, 16, depth, algo);
+            let expected: f64 = (0..depth).map(|k| (rho as f64).powi(k as i32)).sum();
+            let (mean, err, _) = mean_and_error(&img, 1, |_| true);
+            let name = format!("{} furnace depth {depth}", algo.name());
+            assert_close(&name, mean, err, expected, 1e-4);
+        }
     }
 }
 
 /// A convex diffuse sphere of albedo ρ under a constant background L: pixels on the sphere
-/// see ρ·L (one bounce, no self-occlusion), the others see L.
+/// see ρ·L (one bounce, no self-occlusion), the others see L. Light tracing cannot see the
+/// background itself (no technique splats a direction at infinity): those pixels are black.
 #[test]
 fn diffuse_sphere_under_a_constant_background() {
     let rho = 0.5f32;
@@ -111,7 +120,6 @@ fn diffuse_sphere_under_a_constant_background() {
         Some(bg),
     );
     let size = 32u32;
-    let (img, _) = render(&scene, size, 32, 4);
     // Classify pixels by their centre ray (exact sphere, radius slightly inside the mesh's
     // circumradius; pixels near the silhouette are left out).
     let cam = &scene.camera;
@@ -127,24 +135,29 @@ fn diffuse_sphere_under_a_constant_background() {
             None
         }
     };
-    for c in 0..3 {
-        let (m_on, e_on, n_on) = mean_and_error(&img, c, |i| classify(i) == Some(true));
-        let (m_off, e_off, n_off) = mean_and_error(&img, c, |i| classify(i) == Some(false));
-        assert!(n_on > 100 && n_off > 100);
-        assert_close(
-            &format!("sphere channel {c}"),
-            m_on,
-            e_on,
-            (rho * bg[c]) as f64,
-            2e-3,
-        );
-        assert_close(
-            &format!("background channel {c}"),
-            m_off,
-            e_off.max(1e-7),
-            bg[c] as f64,
-            1e-5,
-        );
+    for algo in ALL {
+        let (img, _) = render(&scene, size, 32, 4, algo);
+        for c in 0..3 {
+            let (m_on, e_on, n_on) = mean_and_error(&img, c, |i| classify(i) == Some(true));
+            let (m_off, e_off, n_off) = mean_and_error(&img, c, |i| classify(i) == Some(false));
+            assert!(n_on > 100 && n_off > 100);
+            let name = algo.name();
+            assert_close(
+                &format!("{name} sphere channel {c}"),
+                m_on,
+                e_on,
+                (rho * bg[c]) as f64,
+                2e-3,
+            );
+            let seen = if algo == Algorithm::Lt { 0.0 } else { bg[c] };
+            assert_close(
+                &format!("{name} background channel {c}"),
+                m_off,
+                e_off.max(1e-7),
+                seen as f64,
+                1e-5,
+            );
+        }
     }
 }
 
@@ -167,13 +180,16 @@ fn point_light_at_the_centre_of_a_diffuse_sphere() {
         None,
     );
     let depth = 6u32;
-    let (img, _) = render(&scene, 24, 32, depth);
     let series: f64 = (0..depth - 1).map(|k| (rho as f64).powi(k as i32)).sum();
     let expected =
         rho as f64 * intensity as f64 / (std::f64::consts::PI * (radius as f64).powi(2)) * series;
-    let (mean, err, _) = mean_and_error(&img, 0, |_| true);
-    // The icosphere's faces sit up to 0.2% inside the sphere: allow 1% for tessellation.
-    assert_close("point light in a sphere", mean, err, expected, 1e-2);
+    for algo in ALL {
+        let (img, _) = render(&scene, 24, 32, depth, algo);
+        let (mean, err, _) = mean_and_error(&img, 0, |_| true);
+        // The icosphere's faces sit up to 0.2% inside the sphere: allow 1% for tessellation.
+        let name = format!("{} point light in a sphere", algo.name());
+        assert_close(&name, mean, err, expected, 1e-2);
+    }
 }
 
 /// Direct lighting (max depth 2) of a Lambertian floor by each punctual light kind against
@@ -207,13 +223,17 @@ fn punctual_lights_on_a_diffuse_floor_match_the_closed_form() {
             irradiance: Vec3::splat(1.5),
         },
     ];
-    for light in lights {
+    for (light, algo) in lights
+        .into_iter()
+        .flat_map(|l| ALL.into_iter().map(move |a| (l, a)))
+    {
         let m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::ZERO);
         let cam = scenes::camera(Vec3::new(0.0, 4.0, 0.01), Vec3::ZERO, 1.0);
         let scene = scenes::build(vec![(floor.clone(), m)], vec![light], cam.clone(), None);
         let size = 32u32;
-        let (img, _) = render(&scene, size, 16, 2);
+        let (img, _) = render(&scene, size, 16, 2, algo);
         let (mut got, mut want) = (0.0f64, 0.0f64);
+        let mut residuals = Vec::with_capacity(img.len());
         for (i, px) in img.iter().enumerate() {
             let (o, d) = pixel_centre_ray(&cam, size, i);
             let p = o + d * (-o.y / d.y);
@@ -242,18 +262,27 @@ fn punctual_lights_on_a_diffuse_floor_match_the_closed_form() {
                     irradiance,
                 } => irradiance.x * (-direction.y).max(0.0),
             };
-            want += (rho / std::f32::consts::PI * e) as f64;
+            let expected = (rho / std::f32::consts::PI * e) as f64;
+            want += expected;
             got += px[0] as f64;
+            residuals.push(px[0] as f64 - expected);
         }
-        let rel = (got - want).abs() / want;
+        // The spread of the residuals bounds the noise of the sum: 4 standard errors, plus
+        // 5e-3 for evaluating the closed form at pixel centres.
+        let n = residuals.len() as f64;
+        let r_mean = residuals.iter().sum::<f64>() / n;
+        let r_var = residuals.iter().map(|r| (r - r_mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let noise = 4.0 * (r_var * n).sqrt();
+        let name = algo.name();
         eprintln!(
-            "{light:?}: image mean {:.5}, closed form {:.5}",
+            "{name} {light:?}: image mean {:.5}, closed form {:.5}",
             got / 1024.0,
             want / 1024.0
         );
+        let bound = noise + 5e-3 * want;
         assert!(
-            rel < 5e-3,
-            "{light:?}: image sum {got} against the closed form {want} ({rel:.2e})"
+            (got - want).abs() <= bound,
+            "{name} {light:?}: image sum {got} against the closed form {want} (bound {bound:.3e})"
         );
     }
 }

@@ -2,11 +2,12 @@
 //! and the default scene rendering to a finite, lit image.
 
 use crate::harness::ctx;
-use bidir::render::{RenderSettings, Renderer};
+use bidir::gpu::shaders::SplatMode;
+use bidir::render::{Algorithm, RenderSettings, Renderer};
 use bidir::scene::LoadOptions;
 use bidir::scene::builtin::default_scene;
 
-fn render(seed: u32, spp: u32) -> Vec<[f32; 4]> {
+fn render(seed: u32, spp: u32, algorithm: Algorithm, splat: SplatMode) -> Vec<[f32; 4]> {
     let scene = default_scene(&LoadOptions::default()).unwrap();
     let mut r = Renderer::new(
         ctx(),
@@ -16,6 +17,8 @@ fn render(seed: u32, spp: u32) -> Vec<[f32; 4]> {
             height: 16,
             max_depth: 5,
             seed,
+            algorithm,
+            splat: Some(splat),
             ..Default::default()
         },
     )
@@ -25,12 +28,30 @@ fn render(seed: u32, spp: u32) -> Vec<[f32; 4]> {
     r.read_image().unwrap()
 }
 
+/// Bit for bit wherever the arithmetic is order-independent: PT (no splats) and BPT with the
+/// fixed-point splat buffer (integer adds commute). Float atomics add splats in whatever order
+/// the threads arrive, so BPT with float splats repeats only to rounding.
 #[test]
 fn same_seed_same_image_other_seed_other_image() {
-    let a = render(1, 2);
-    let b = render(1, 2);
-    let c = render(2, 2);
-    assert_eq!(a, b, "the same seed must give the same image bit for bit");
+    for algo in [Algorithm::Pt, Algorithm::Bpt] {
+        let a = render(1, 2, algo, SplatMode::Fixed);
+        let b = render(1, 2, algo, SplatMode::Fixed);
+        assert_eq!(
+            a, b,
+            "{algo:?}: the same seed must give the same image bit for bit"
+        );
+    }
+    let a = render(1, 2, Algorithm::Bpt, SplatMode::Float);
+    let b = render(1, 2, Algorithm::Bpt, SplatMode::Float);
+    for (x, y) in a.iter().zip(&b) {
+        for c in 0..3 {
+            assert!(
+                (x[c] - y[c]).abs() <= 1e-5 * x[c].abs().max(1e-3),
+                "{x:?} vs {y:?}"
+            );
+        }
+    }
+    let c = render(2, 2, Algorithm::Bpt, SplatMode::Float);
     assert_ne!(a, c, "different seeds must give different images");
     assert!(a.iter().all(|p| p.iter().all(|v| v.is_finite())));
     let mean: f32 = a.iter().map(|p| p[0] + p[1] + p[2]).sum::<f32>() / a.len() as f32;

@@ -1,0 +1,80 @@
+// Pass "splat_light_vertices": one invocation per (light subpath, light vertex), the t = 1
+// technique. A connectable light vertex is connected to the pinhole with a shadow ray; its
+// contribution lands, with atomics, in the splat entry of the pixel it projects into (no filter,
+// DESIGN.md). Slot 0, the emitter point of an area light, gives s = 1, t = 1 (emitters seen
+// directly in light tracing). Contributions are divided by the light subpaths per iteration,
+// so the splat buffer holds this iteration's light-tracing estimate of each pixel.
+
+@compute @workgroup_size(64)
+fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let index = flat_index(gid, groups);
+    let local = index / params.max_depth;
+    let slot = index % params.max_depth;
+    if local >= params.light_path_count || slot >= light_path_lengths[local] {
+        return;
+    }
+    let lv = light_vertices[index];
+    if (lv.normals.w & VERTEX_CONNECTABLE) == 0u {
+        return;
+    }
+    let p = lv.position.xyz;
+    let cam = project_to_camera(p);
+    if !cam.valid {
+        return;
+    }
+    let ng = oct_decode(lv.normals.y);
+    let m = materials[lv.normals.z];
+    let to_cam = cam.dir_to_camera;
+    var unweighted: vec3<f32>;
+    var w = 1.0;
+    let cos_cam = dot(to_cam, ng);
+    let camera_pdf_a = cam.pdf_w * abs(cos_cam) / (cam.dist * cam.dist);
+    let n_light = f32(params.light_paths);
+    let h = params.mis_heuristic;
+    var side = 1.0;
+    if (lv.normals.w & VERTEX_EMITTER) != 0u {
+        // s = 1: Le towards the camera, over the area pdf of the emitter point.
+        if cos_cam <= 0.0 && m.double_sided == 0u {
+            return;
+        }
+        side = select(-1.0, 1.0, cos_cam > 0.0);
+        unweighted = m.emission.rgb * lv.throughput.rgb * (camera_pdf_a / n_light);
+        if params.algorithm == ALGORITHM_BPT {
+            w = mis_weight_camera_connection(MisState(lv.throughput.w, 0.0), camera_pdf_a, n_light, 0.0, h);
+        }
+    } else {
+        let b = vertex_bsdf(lv);
+        if cos_cam * b.side <= 0.0 {
+            return;
+        }
+        side = b.side;
+        let wo_l = to_local(b.frame, b.wo);
+        let wi_l = to_local(b.frame, to_cam);
+        let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front) * shading_normal_correction(b.wo, to_cam, b.ns, b.ng);
+        // W_e·G / cos at the vertex = camera_pdf_w / d² (the cosine is inside f).
+        unweighted = lv.throughput.rgb * f * (cam.pdf_w / (cam.dist * cam.dist * n_light));
+        if params.algorithm == ALGORITHM_BPT {
+            w = mis_weight_camera_connection(MisState(lv.throughput.w, lv.wo.w), camera_pdf_a, n_light,
+                bsdf_pdf(b.m, wi_l, wo_l, b.front), h);
+        }
+    }
+    if max3(unweighted) <= 0.0 {
+        return;
+    }
+    let org = offset_ray_origin(p, side * ng);
+    let seg = params.cam_origin.xyz - org;
+    let seg_len = length(seg);
+    atomicAdd(&counters[1], 1u);
+    if trace_occluded(org, seg / seg_len, seg_len) {
+        return;
+    }
+    let c = unweighted * w;
+    if !is_finite3(c) {
+        atomicAdd(&counters[2], 1u);
+        return;
+    }
+    if max3(c) > 0.0 {
+        splat_add(cam.pixel, c);
+    }
+    record_strategy(cam.pixel, slot + 1u, 1u, c, unweighted);
+}

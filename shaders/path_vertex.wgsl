@@ -1,0 +1,26 @@
+// path_vertex.wgsl: reading a stored PathVertex back for a connection: its MIS state and its
+// BSDF in the shading frame on the side of wo. Needs bindings.wgsl and mis.wgsl.
+
+fn vertex_mis_state(v: PathVertex) -> MisState {
+    return MisState(v.throughput.w, v.wo.w);
+}
+
+struct VertexBsdf {
+    m: Material,
+    p: vec3<f32>,
+    ns: vec3<f32>,
+    ng: vec3<f32>,
+    wo: vec3<f32>,
+    front: bool,        // wo is on the geometric front side
+    side: f32,          // +1 or −1: the side of ng that wo is on
+    frame: Frame,       // shading frame with z = side·ns
+}
+
+fn vertex_bsdf(v: PathVertex) -> VertexBsdf {
+    let ng = oct_decode(v.normals.y);
+    let ns = oct_decode(v.normals.x);
+    let wo = v.wo.xyz;
+    let front = dot(wo, ng) > 0.0;
+    let side = select(-1.0, 1.0, front);
+    return VertexBsdf(materials[v.normals.z], v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns));
+}

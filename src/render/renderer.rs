@@ -457,6 +457,18 @@ impl Renderer {
         }
     }
 
+    /// Starts the accumulation over with another seed: the next iteration is sample 1 of an
+    /// image independent of everything rendered before.
+    pub fn restart(&mut self, seed: u32) {
+        self.samples = 0;
+        self.settings.seed = seed;
+        self.base_params.seed = seed;
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.clear_buffer(&self.accumulation, 0, None);
+        encoder.clear_buffer(&self.strategy_means, 0, None);
+        self.queue.submit([encoder.finish()]);
+    }
+
     pub fn settings(&self) -> &RenderSettings {
         &self.settings
     }

@@ -7,5 +7,7 @@ mod scenes;
 mod bsdf;
 mod bvh;
 mod chi2;
+mod convergence;
 mod furnace;
+mod mis;
 mod render;

@@ -130,3 +130,15 @@ pub fn build(
 pub fn quad(p: Vec3, u: Vec3, v: Vec3) -> Vec<[Vec3; 3]> {
     vec![[p, p + u, p + u + v], [p, p + u + v, p + v]]
 }
+
+/// Gives the triangles of material `material` the smooth normals of a sphere around
+/// `centre`, so shading normals differ from the geometric ones (by up to the facet angle).
+pub fn smooth_sphere_normals(scene: &mut Scene, material: u32, centre: Vec3) {
+    for t in &scene.triangles {
+        if t.material == material {
+            for i in t.indices {
+                scene.normals[i as usize] = (scene.positions[i as usize] - centre).normalize();
+            }
+        }
+    }
+}

@@ -134,6 +134,9 @@ fn connect_vertices(v: PathVertex, lv: PathVertex, pixel: u32, s: u32, t: u32) -
 
 @compute @workgroup_size(64)
 fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Pixel-major on purpose: a SIMD batch holds one pixel's eye vertices, which all connect
+    // to the same light subpath, so their loads and shadow rays are coherent. Slot-major
+    // (neighbouring pixels at one slot) measured 2× slower on lavapipe.
     let index = flat_index(gid, groups);
     let local = index / params.max_depth;
     let slot = index % params.max_depth;

@@ -11,3 +11,4 @@ mod convergence;
 mod furnace;
 mod mis;
 mod render;
+mod splats;

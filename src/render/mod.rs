@@ -7,6 +7,7 @@ pub mod camera;
 pub mod renderer;
 pub mod strategies;
 pub mod timing;
+pub mod waves;
 
 pub use renderer::{Counters, RenderSettings, Renderer};
 

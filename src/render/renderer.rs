@@ -14,6 +14,7 @@
 use super::camera::set_camera;
 use super::strategies::Technique;
 use super::timing::PassTimer;
+use super::waves::{Wave, plan_waves};
 use super::{Algorithm, MisHeuristic};
 use crate::gpu::GpuContext;
 use crate::gpu::layout::{FrameParams, PathVertex};
@@ -124,47 +125,6 @@ pub struct Renderer {
 }
 
 const PARAM_SLOTS: u32 = 64;
-
-/// A slice of one iteration: a range of pixels and the light subpaths traced with them.
-#[derive(Clone, Copy, Debug)]
-struct Wave {
-    pixel_offset: u32,
-    pixels: u32,
-    light_offset: u32,
-    lights: u32,
-}
-
-/// Splits `pixels` pixels and `lights` light subpaths into waves whose vertex buffers fit
-/// `per_path_bytes`·count ≤ `limit`; pixel waves are multiples of 64.
-fn plan_waves(pixels: u64, lights: u64, per_path_bytes: u64, limit: u64) -> Option<Vec<Wave>> {
-    let max_paths = limit / per_path_bytes;
-    let max_pixels = max_paths / 64 * 64;
-    if max_pixels == 0 {
-        return None;
-    }
-    let n = pixels
-        .div_ceil(max_pixels)
-        .max(lights.div_ceil(max_paths))
-        .max(1);
-    let wave_pixels = pixels.div_ceil(n).next_multiple_of(64).min(max_pixels);
-    let waves: Vec<Wave> = (0..pixels)
-        .step_by(wave_pixels as usize)
-        .map(|start| {
-            let end = (start + wave_pixels).min(pixels);
-            let (l0, l1) = (lights * start / pixels, lights * end / pixels);
-            Wave {
-                pixel_offset: start as u32,
-                pixels: (end - start) as u32,
-                light_offset: l0 as u32,
-                lights: (l1 - l0) as u32,
-            }
-        })
-        .collect();
-    waves
-        .iter()
-        .all(|w| w.lights as u64 <= max_paths)
-        .then_some(waves)
-}
 
 fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry {

@@ -333,3 +333,19 @@ fn mirror_and_glass_cornell_box_bpt_equals_pt_and_lt_equals_pt_off_the_spheres()
         );
     }
 }
+
+/// A point light and a glass sphere: the caustic (point light → glass → floor → eye) is out of
+/// PT's reach, but LT and BPT both sample it, and agree where no specular surface is seen.
+#[test]
+fn point_light_caustics_lt_equals_bpt() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/cornell_point_glass/scene.gltf"
+    );
+    let scene = load_gltf(std::path::Path::new(path), &LoadOptions::default()).unwrap();
+    let (size, depth) = (32, 6);
+    let coverage = specular_coverage(&scene, size);
+    let lt = render_chunks(&scene, Algorithm::Lt, size, depth, 8, 16);
+    let bpt = render_chunks(&scene, Algorithm::Bpt, size, depth, 8, 16);
+    assert_same_image("point light BPT vs LT", &bpt, &lt, &|i| coverage[i].0);
+}

@@ -28,8 +28,7 @@ struct BvhNode {
 @group(1) @binding(2) var<storage, read_write> contributions: array<vec4<f32>>;
 // The running mean over iterations, one per image pixel.
 @group(1) @binding(3) var<storage, read_write> accumulation: array<vec4<f32>>;
-// Counters: [0] = non-finite samples discarded, [1] = rays traced, [2] = non-finite splats
-// discarded, [3] = splats too large for the fixed-point splat buffer.
+// Counters, indexed by the COUNTER_* constants below.
 @group(1) @binding(4) var<storage, read_write> counters: array<atomic<u32>>;
 // Light subpaths: max_depth slots per light subpath of the wave.
 @group(1) @binding(5) var<storage, read_write> light_vertices: array<PathVertex>;
@@ -39,6 +38,16 @@ struct BvhNode {
 // Binding 8, the atomic splat buffer, is declared by splat_float.wgsl or splat_fixed.wgsl.
 // Binding 9: the per-technique running means of the strategy images (see strategies.wgsl).
 @group(1) @binding(9) var<storage, read_write> strategy_means: array<vec4<f32>>;
+
+// The counters (src/render/renderer.rs Counters reads them in this order).
+const COUNTER_NON_FINITE_SAMPLES: u32 = 0u;   // eye samples discarded as NaN or ∞
+const COUNTER_NON_FINITE_SPLATS: u32 = 1u;    // splats discarded as NaN or ∞
+const COUNTER_SPLAT_OVERFLOWS: u32 = 2u;      // splats beyond the fixed-point range
+const COUNTER_RAYS_LIGHT: u32 = 4u;           // rays traced by trace_light_subpaths
+const COUNTER_RAYS_EYE: u32 = 5u;             // rays traced by trace_eye_subpaths
+const COUNTER_RAYS_CONNECT: u32 = 6u;         // shadow rays of connect_eye_vertices
+const COUNTER_RAYS_SPLAT: u32 = 7u;           // shadow rays of splat_light_vertices
+const COUNTERS: u32 = 8u;
 
 // A flat invocation index over a 2-D dispatch of 64-wide workgroups.
 fn flat_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {

@@ -47,6 +47,9 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
 }
 
 // s = 1: next-event estimation at eye vertex v.
+// Shadow rays traced by this invocation, counted once at its end.
+var<private> shadow_rays: u32;
+
 fn next_event_estimate(v: PathVertex, rng: ptr<function, Rng>, pixel: u32, t: u32) -> vec3<f32> {
     let b = vertex_bsdf(v);
     let ls = sample_light(b.p, rng_3d(rng));
@@ -73,7 +76,7 @@ fn next_event_estimate(v: PathVertex, rng: ptr<function, Rng>, pixel: u32, t: u3
         let dist = length(d);
         occluded = trace_occluded(org, d / dist, dist);
     }
-    atomicAdd(&counters[1], 1u);
+    shadow_rays += 1u;
     if occluded {
         return vec3<f32>(0.0);
     }
@@ -119,7 +122,7 @@ fn connect_vertices(v: PathVertex, lv: PathVertex, pixel: u32, s: u32, t: u32) -
     let target_p = offset_ray_origin(l.p, l.side * l.ng);
     let seg = target_p - org;
     let seg_len = length(seg);
-    atomicAdd(&counters[1], 1u);
+    shadow_rays += 1u;
     if trace_occluded(org, seg / seg_len, seg_len) {
         return vec3<f32>(0.0);
     }
@@ -160,6 +163,7 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         contributions[index] = vec4<f32>(radiance, 0.0);
         return;
     }
+    shadow_rays = 0u;
     if depth < params.max_depth {
         var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
         radiance += next_event_estimate(v, &rng, pixel, t);
@@ -178,4 +182,7 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         }
     }
     contributions[index] = vec4<f32>(radiance, 0.0);
+    if shadow_rays > 0u {
+        atomicAdd(&counters[COUNTER_RAYS_CONNECT], shadow_rays);
+    }
 }

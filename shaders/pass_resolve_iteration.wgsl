@@ -12,7 +12,7 @@ fn resolve_iteration(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     }
     var splat = splat_take(pixel);
     if !is_finite3(splat) {
-        atomicAdd(&counters[2], 1u);
+        atomicAdd(&counters[COUNTER_NON_FINITE_SPLATS], 1u);
         splat = vec3<f32>(0.0);
     }
     let sample = eye_image[pixel].rgb + splat;

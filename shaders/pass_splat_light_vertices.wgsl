@@ -64,13 +64,13 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     let org = offset_ray_origin(p, side * ng);
     let seg = params.cam_origin.xyz - org;
     let seg_len = length(seg);
-    atomicAdd(&counters[1], 1u);
+    atomicAdd(&counters[COUNTER_RAYS_SPLAT], 1u);
     if trace_occluded(org, seg / seg_len, seg_len) {
         return;
     }
     let c = unweighted * w;
     if !is_finite3(c) {
-        atomicAdd(&counters[2], 1u);
+        atomicAdd(&counters[COUNTER_NON_FINITE_SPLATS], 1u);
         return;
     }
     if max3(c) > 0.0 {

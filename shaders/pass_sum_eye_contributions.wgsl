@@ -1,6 +1,6 @@
 // Pass "sum_eye_contributions": sums each pixel's per-vertex contributions into this
 // iteration's eye estimate (every technique with t ≥ 2). A non-finite sum is counted in
-// counters[0] and replaced by zero, so one bad path cannot poison the image.
+// COUNTER_NON_FINITE_SAMPLES and replaced by zero, so one bad path cannot poison the image.
 
 @compute @workgroup_size(64)
 fn sum_eye_contributions(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -14,7 +14,7 @@ fn sum_eye_contributions(@builtin(global_invocation_id) gid: vec3<u32>, @builtin
         sample += contributions[base + k].rgb;
     }
     if !is_finite3(sample) {
-        atomicAdd(&counters[0], 1u);
+        atomicAdd(&counters[COUNTER_NON_FINITE_SAMPLES], 1u);
         sample = vec3<f32>(0.0);
     }
     eye_image[params.pixel_offset + local] = vec4<f32>(sample, 0.0);

@@ -102,5 +102,5 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         dir = wi;
     }
     eye_path_lengths[local] = count;
-    atomicAdd(&counters[1], rays);
+    atomicAdd(&counters[COUNTER_RAYS_EYE], rays);
 }

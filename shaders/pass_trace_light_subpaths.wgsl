@@ -105,5 +105,5 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         dir = wi;
     }
     light_path_lengths[local] = count;
-    atomicAdd(&counters[1], rays);
+    atomicAdd(&counters[COUNTER_RAYS_LIGHT], rays);
 }

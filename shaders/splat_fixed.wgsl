@@ -5,7 +5,7 @@
 //   resolution: 1 / SPLAT_SCALE ≈ 9.5e-7 per splat (rounded to nearest);
 //   range: 2^64 / SPLAT_SCALE ≈ 1.8e13 per entry and iteration.
 // A splat whose scaled value is not finite or exceeds 2^63 is dropped and counted in
-// counters[3]. Entry index as in splat_float.wgsl. Needs bindings.wgsl.
+// COUNTER_SPLAT_OVERFLOWS. Entry index as in splat_float.wgsl. Needs bindings.wgsl.
 
 @group(1) @binding(8) var<storage, read_write> splats: array<atomic<u32>>;
 
@@ -33,7 +33,7 @@ fn splat_add_channel(word: u32, value: f32) {
 
 fn splat_add(entry: u32, c: vec3<f32>) {
     if !(max3(c) * SPLAT_SCALE < SPLAT_LIMIT) {
-        atomicAdd(&counters[3], 1u);
+        atomicAdd(&counters[COUNTER_SPLAT_OVERFLOWS], 1u);
         return;
     }
     splat_add_channel(6u * entry, c.x);

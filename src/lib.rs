@@ -2,9 +2,10 @@
 //!
 //! Data flow (DESIGN.md): `scene` (CPU: glTF import, BVH, lights) → `gpu` (device, packed
 //! buffers, pipelines) → `render` (the passes of one progressive iteration) → `image` (EXR /
-//! PNG). The front ends (`cli`) depend on the core; the core never depends on them.
+//! PNG, metrics, merging) → `converge` (speed against error). The front ends (`cli`) depend on the core; the core never depends on them.
 
 pub mod cli;
+pub mod converge;
 pub mod gpu;
 pub mod image;
 pub mod render;

@@ -1,5 +1,6 @@
-//! The batch front end: `bidir render` and its arguments.
+//! The batch front end: `bidir render`, `compare`, `merge` and `converge`.
 
+mod converge;
 mod render;
 mod strategies;
 
@@ -26,6 +27,52 @@ pub enum Command {
     Render(RenderArgs),
     /// Compare an EXR with a reference EXR: RMSE, relMSE, MAPE and per-channel means.
     Compare(CompareArgs),
+    /// Average independent renders (different seeds), weighted by their spp.
+    Merge(MergeArgs),
+    /// Run algorithms for equal wall time and record their error against a reference.
+    Converge(converge::ConvergeArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// EXRs written by `bidir render` (their headers hold the spp and seed).
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<std::path::PathBuf>,
+    /// The merged EXR.
+    #[arg(short = 'o', long = "output")]
+    pub output: std::path::PathBuf,
+}
+
+fn merge(args: MergeArgs) -> Result<()> {
+    use crate::image::merge::{MergeInput, merge};
+    if crate::image::io::extension(&args.output).as_deref() != Some("exr") {
+        anyhow::bail!(
+            "{}: the merged image must be an .exr",
+            args.output.display()
+        );
+    }
+    let inputs = args
+        .inputs
+        .iter()
+        .map(|p| {
+            let (image, meta) = crate::image::read_exr_with_metadata(p)?;
+            Ok(MergeInput {
+                name: p.display().to_string(),
+                image,
+                meta,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (image, meta) = merge(&inputs)?;
+    crate::image::write_exr(&args.output, &image, &meta)?;
+    println!(
+        "merged {} renders ({} spp, seeds {:?}) into {}",
+        inputs.len(),
+        meta.spp,
+        meta.merged_seeds,
+        args.output.display()
+    );
+    Ok(())
 }
 
 #[derive(clap::Args, Debug)]
@@ -43,7 +90,7 @@ pub struct CompareArgs {
     pub json: bool,
 }
 
-fn read_mask(path: &std::path::Path, invert: bool) -> Result<Vec<bool>> {
+pub(crate) fn read_mask(path: &std::path::Path, invert: bool) -> Result<Vec<bool>> {
     use anyhow::Context;
     let img = image::open(path)
         .with_context(|| format!("reading the mask {}", path.display()))?
@@ -104,6 +151,8 @@ where
     match cli.command {
         Command::Render(args) => render::run(args),
         Command::Compare(args) => compare(args),
+        Command::Merge(args) => merge(args),
+        Command::Converge(args) => converge::run(args),
     }
 }
 

@@ -92,6 +92,7 @@ struct Stats<'a> {
     samples_per_second: f64,
     rays: u64,
     rays_per_second: f64,
+    rays_by_pass: std::collections::BTreeMap<&'static str, u64>,
     non_finite_samples: u64,
     splat_overflows: u64,
     width: u32,
@@ -221,6 +222,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         algorithm: args.algo.name().to_string(),
         scene: scene.name.clone(),
         max_depth: args.max_depth,
+        ..Default::default()
     };
     for out in &args.outputs {
         write_image(out, &image, &meta, args.exposure)?;
@@ -250,6 +252,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
             samples_per_second,
             rays: counters.rays,
             rays_per_second: counters.rays as f64 / seconds.max(1e-9),
+            rays_by_pass: counters
+                .rays_by_pass
+                .iter()
+                .map(|(pass, rays)| (pass.entry_point(), *rays))
+                .collect(),
             non_finite_samples: counters.non_finite,
             splat_overflows: counters.splat_overflow,
             width: args.width,

@@ -58,6 +58,8 @@ pub struct RenderMetadata {
     pub algorithm: String,
     pub scene: String,
     pub max_depth: u32,
+    /// The seeds of the renders a merged image averages (empty for a single render).
+    pub merged_seeds: Vec<u32>,
 }
 
 pub fn write_exr(path: &Path, image: &ImageRgb, meta: &RenderMetadata) -> Result<()> {
@@ -84,6 +86,13 @@ pub fn write_exr(path: &Path, image: &ImageRgb, meta: &RenderMetadata) -> Result
         "bidir.scene",
         AttributeValue::Text(Text::new_or_panic(sanitize(&meta.scene))),
     );
+    if !meta.merged_seeds.is_empty() {
+        let seeds: Vec<String> = meta.merged_seeds.iter().map(u32::to_string).collect();
+        put(
+            "bidir.merged_seeds",
+            AttributeValue::Text(Text::new_or_panic(seeds.join(","))),
+        );
+    }
     let layer = Layer::new(
         (image.width, image.height),
         attributes,
@@ -152,6 +161,12 @@ pub fn extension(path: &Path) -> Option<String> {
 
 /// Reads the first RGB(A) layer of an EXR as linear RGB.
 pub fn read_exr(path: &Path) -> Result<ImageRgb> {
+    Ok(read_exr_with_metadata(path)?.0)
+}
+
+/// As [`read_exr`], with the renderer's metadata when the file has it (`bidir.spp` present).
+pub fn read_exr_with_metadata(path: &Path) -> Result<(ImageRgb, Option<RenderMetadata>)> {
+    use exr::meta::attribute::AttributeValue;
     use exr::prelude::*;
     let image = read_first_rgba_layer_from_file(
         path,
@@ -166,5 +181,24 @@ pub fn read_exr(path: &Path) -> Result<ImageRgb> {
         },
     )
     .with_context(|| format!("reading {}", path.display()))?;
-    Ok(image.layer_data.channel_data.pixels)
+    let other = &image.layer_data.attributes.other;
+    let int = |k: &str| match other.get(&Text::from(k)) {
+        Some(AttributeValue::I32(v)) => Some(*v),
+        _ => None,
+    };
+    let text = |k: &str| match other.get(&Text::from(k)) {
+        Some(AttributeValue::Text(t)) => Some(t.to_string()),
+        _ => None,
+    };
+    let meta = int("bidir.spp").map(|spp| RenderMetadata {
+        spp: spp.max(0) as u32,
+        seed: int("bidir.seed").unwrap_or(0) as u32,
+        algorithm: text("bidir.algorithm").unwrap_or_default(),
+        scene: text("bidir.scene").unwrap_or_default(),
+        max_depth: int("bidir.max_depth").unwrap_or(0).max(0) as u32,
+        merged_seeds: text("bidir.merged_seeds")
+            .map(|t| t.split(',').filter_map(|v| v.trim().parse().ok()).collect())
+            .unwrap_or_default(),
+    });
+    Ok((image.layer_data.channel_data.pixels, meta))
 }

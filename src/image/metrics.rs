@@ -49,8 +49,13 @@ pub fn compare(test: &ImageRgb, reference: &ImageRgb, mask: Option<&[bool]>) -> 
         for c in 0..3 {
             let (xv, rv) = (x[c] as f64, r[c] as f64);
             if !xv.is_finite() || !rv.is_finite() {
+                let which = if xv.is_finite() {
+                    "reference"
+                } else {
+                    "test image"
+                };
                 bail!(
-                    "pixel ({}, {}) is not finite",
+                    "pixel ({}, {}) of the {which} is not finite",
                     i % test.width,
                     i / test.width
                 );
@@ -105,6 +110,12 @@ mod tests {
         let masked = compare(&t, &r, Some(&[false, true])).unwrap();
         assert_eq!(masked.pixels, 1);
         assert!(compare(&img(vec![[0.0; 3]]), &r, None).is_err());
-        assert!(compare(&img(vec![[f32::NAN, 0.0, 0.0], [0.0; 3]]), &r, None).is_err());
+        let e = compare(&img(vec![[0.0; 3], [0.0, f32::INFINITY, 0.0]]), &r, None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "pixel (1, 0) of the test image is not finite"
+        );
+        let e = compare(&r, &img(vec![[f32::NAN, 0.0, 0.0], [0.0; 3]]), None).unwrap_err();
+        assert_eq!(e.to_string(), "pixel (0, 0) of the reference is not finite");
     }
 }

@@ -64,15 +64,37 @@ impl Default for RenderSettings {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Counters {
     /// Samples and splats that came out NaN or infinite and were discarded.
     pub non_finite: u64,
-    /// Rays traced (closest-hit and shadow).
+    /// Rays traced (closest-hit and shadow), all passes.
     pub rays: u64,
     /// Splats too large for the fixed-point splat buffer, discarded.
     pub splat_overflow: u64,
+    /// Rays traced by each pass that traces any, counted on the GPU.
+    pub rays_by_pass: [(Pass, u64); 4],
 }
+
+impl Default for Counters {
+    fn default() -> Counters {
+        Counters {
+            non_finite: 0,
+            rays: 0,
+            splat_overflow: 0,
+            rays_by_pass: RAY_COUNTERS.map(|(pass, _)| (pass, 0)),
+        }
+    }
+}
+
+/// The GPU counter slots (COUNTER_* in bindings.wgsl).
+const COUNTER_SLOTS: u64 = 8;
+const RAY_COUNTERS: [(Pass, usize); 4] = [
+    (Pass::TraceLightSubpaths, 4),
+    (Pass::TraceEyeSubpaths, 5),
+    (Pass::ConnectEyeVertices, 6),
+    (Pass::SplatLightVertices, 7),
+];
 
 /// Facts about the setup, for logs and stats.
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -258,7 +280,7 @@ impl Renderer {
         let eye_path_lengths = storage("eye_path_lengths", wave_pixels * 4);
         let contributions = storage("contributions", wave_pixels * depth * 16);
         let accumulation = storage("accumulation", accumulation_bytes);
-        let counters = storage("counters", 16);
+        let counters = storage("counters", COUNTER_SLOTS * 4);
         let light_vertices = storage("light_vertices", wave_lights * vertex_bytes);
         let light_path_lengths = storage("light_path_lengths", wave_lights * 4);
         let eye_image = storage("eye_image", pixels * 16);
@@ -266,7 +288,7 @@ impl Renderer {
         let strategy_means = storage("strategy_means", strategy_bytes);
         let counters_staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("counters staging"),
-            size: 16,
+            size: COUNTER_SLOTS * 4,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -479,7 +501,13 @@ impl Renderer {
         if let Some(timer) = &self.timer {
             timer.resolve(&mut encoder);
         }
-        encoder.copy_buffer_to_buffer(&self.counters, 0, &self.counters_staging, 0, 16);
+        encoder.copy_buffer_to_buffer(
+            &self.counters,
+            0,
+            &self.counters_staging,
+            0,
+            COUNTER_SLOTS * 4,
+        );
         encoder.clear_buffer(&self.counters, 0, None);
         self.queue.submit([encoder.finish()]);
         self.device.poll(wgpu::PollType::wait_indefinitely())?;
@@ -492,9 +520,13 @@ impl Renderer {
         {
             let data = slice.get_mapped_range()?;
             let c: &[u32] = bytemuck::cast_slice(&data);
-            self.counter_totals.non_finite += c[0] as u64 + c[2] as u64;
-            self.counter_totals.rays += c[1] as u64;
-            self.counter_totals.splat_overflow += c[3] as u64;
+            let totals = &mut self.counter_totals;
+            totals.non_finite += c[0] as u64 + c[1] as u64;
+            totals.splat_overflow += c[2] as u64;
+            for (slot, (_, rays)) in RAY_COUNTERS.iter().zip(&mut totals.rays_by_pass) {
+                *rays += c[slot.1] as u64;
+                totals.rays += c[slot.1] as u64;
+            }
         }
         self.counters_staging.unmap();
         Ok(())

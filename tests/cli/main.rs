@@ -1,10 +1,13 @@
 //! The `bidir` binary as a user runs it: the default scene renders, bad input fails with a
-//! clear message and a non-zero exit (never a panic), and Ctrl-C keeps the work done.
+//! clear message and a non-zero exit (never a panic), and Ctrl-C keeps the work done. The
+//! image tools (`compare`, `merge`, `converge`) are in `tools`.
+
+mod tools;
 
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn bidir(args: &[&str], dir: &Path) -> Output {
+pub fn bidir(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bidir"))
         .args(args)
         .current_dir(dir)
@@ -12,11 +15,11 @@ fn bidir(args: &[&str], dir: &Path) -> Output {
         .expect("run bidir")
 }
 
-fn stderr(o: &Output) -> String {
+pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-fn assert_clean_failure(o: &Output, must_contain: &[&str]) {
+pub fn assert_clean_failure(o: &Output, must_contain: &[&str]) {
     let err = stderr(o);
     assert!(!o.status.success(), "expected failure, got success: {err}");
     assert!(

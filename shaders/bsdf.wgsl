@@ -50,7 +50,8 @@ fn reflect_local(wo: vec3<f32>) -> vec3<f32> {
 
 // Whether a material has a non-delta lobe that light sampling (NEE) can connect to.
 fn bsdf_has_smooth_part(m: Material) -> bool {
-    return m.kind == BSDF_LAMBERT || m.kind == BSDF_ROUGH_CONDUCTOR || m.kind == BSDF_PLASTIC;
+    return (HAS_LAMBERT && m.kind == BSDF_LAMBERT) || (HAS_ROUGH_CONDUCTOR && m.kind == BSDF_ROUGH_CONDUCTOR)
+        || (HAS_PLASTIC && m.kind == BSDF_PLASTIC);
 }
 
 fn bsdf_reflects_here(m: Material, front: bool) -> bool {
@@ -101,22 +102,27 @@ fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3
     }
     switch m.kind {
         case BSDF_LAMBERT: {
-            return m.base_color.rgb * (INV_PI * wi.z);
+            if HAS_LAMBERT {
+                return m.base_color.rgb * (INV_PI * wi.z);
+            }
         }
         case BSDF_ROUGH_CONDUCTOR: {
-            return ggx_reflection(m.base_color.rgb, m.alpha, wo, wi) * wi.z;
+            if HAS_ROUGH_CONDUCTOR {
+                return ggx_reflection(m.base_color.rgb, m.alpha, wo, wi) * wi.z;
+            }
         }
         case BSDF_PLASTIC: {
-            var f = plastic_diffuse(m, wo, wi);
-            if !plastic_is_smooth(m) {
-                f += ggx_reflection(vec3<f32>(m.coat_f0), m.alpha, wo, wi);
+            if HAS_PLASTIC {
+                var f = plastic_diffuse(m, wo, wi);
+                if !plastic_is_smooth(m) {
+                    f += ggx_reflection(vec3<f32>(m.coat_f0), m.alpha, wo, wi);
+                }
+                return f * wi.z;
             }
-            return f * wi.z;
         }
-        default: {
-            return vec3<f32>(0.0);
-        }
+        default: {}
     }
+    return vec3<f32>(0.0);
 }
 
 // Solid-angle pdf of sampling wi from wo with bsdf_sample, non-delta lobes only.
@@ -126,23 +132,28 @@ fn bsdf_pdf(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> f32 {
     }
     switch m.kind {
         case BSDF_LAMBERT: {
-            return cosine_hemisphere_pdf(wi);
+            if HAS_LAMBERT {
+                return cosine_hemisphere_pdf(wi);
+            }
         }
         case BSDF_ROUGH_CONDUCTOR: {
-            return ggx_reflection_pdf(m.alpha, wo, wi);
+            if HAS_ROUGH_CONDUCTOR {
+                return ggx_reflection_pdf(m.alpha, wo, wi);
+            }
         }
         case BSDF_PLASTIC: {
-            let p_coat = plastic_coat_probability(m, wo.z);
-            var pdf = (1.0 - p_coat) * cosine_hemisphere_pdf(wi);
-            if !plastic_is_smooth(m) {
-                pdf += p_coat * ggx_reflection_pdf(m.alpha, wo, wi);
+            if HAS_PLASTIC {
+                let p_coat = plastic_coat_probability(m, wo.z);
+                var pdf = (1.0 - p_coat) * cosine_hemisphere_pdf(wi);
+                if !plastic_is_smooth(m) {
+                    pdf += p_coat * ggx_reflection_pdf(m.alpha, wo, wi);
+                }
+                return pdf;
             }
-            return pdf;
         }
-        default: {
-            return 0.0;
-        }
+        default: {}
     }
+    return 0.0;
 }
 
 fn finish_smooth_sample(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> BsdfSample {
@@ -188,10 +199,14 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
     }
     switch m.kind {
         case BSDF_SMOOTH_DIELECTRIC: {
-            return sample_smooth_dielectric(m, wo, front, u.z, mode);
+            if HAS_SMOOTH_DIELECTRIC {
+                return sample_smooth_dielectric(m, wo, front, u.z, mode);
+            }
         }
         case BSDF_THIN_DIELECTRIC: {
-            return sample_thin_dielectric(m, wo, u.z);
+            if HAS_THIN_DIELECTRIC {
+                return sample_thin_dielectric(m, wo, u.z);
+            }
         }
         default: {}
     }
@@ -200,32 +215,39 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
     }
     switch m.kind {
         case BSDF_LAMBERT: {
-            return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+            if HAS_LAMBERT {
+                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+            }
         }
         case BSDF_SMOOTH_CONDUCTOR: {
-            return BsdfSample(reflect_local(wo), schlick_fresnel(m.base_color.rgb, wo.z), 0.0, 1.0, true);
+            if HAS_SMOOTH_CONDUCTOR {
+                return BsdfSample(reflect_local(wo), schlick_fresnel(m.base_color.rgb, wo.z), 0.0, 1.0, true);
+            }
         }
         case BSDF_ROUGH_CONDUCTOR: {
-            let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
-            let wi = 2.0 * dot(wo, h) * h - wo;
-            return finish_smooth_sample(m, wo, wi, front);
+            if HAS_ROUGH_CONDUCTOR {
+                let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
+                let wi = 2.0 * dot(wo, h) * h - wo;
+                return finish_smooth_sample(m, wo, wi, front);
+            }
         }
         case BSDF_PLASTIC: {
-            let p_coat = plastic_coat_probability(m, wo.z);
-            if u.z < p_coat {
-                if plastic_is_smooth(m) {
-                    let fo = schlick_fresnel1(m.coat_f0, wo.z);
-                    return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, 1.0, true);
+            if HAS_PLASTIC {
+                let p_coat = plastic_coat_probability(m, wo.z);
+                if u.z < p_coat {
+                    if plastic_is_smooth(m) {
+                        let fo = schlick_fresnel1(m.coat_f0, wo.z);
+                        return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, 1.0, true);
+                    }
+                    let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
+                    return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
                 }
-                let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
-                return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
+                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
             }
-            return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
         }
-        default: {
-            return bsdf_sample_none();
-        }
+        default: {}
     }
+    return bsdf_sample_none();
 }
 
 // The VERTEX_* flags a path vertex on this material carries.

@@ -15,6 +15,22 @@ const BSDF_SMOOTH_DIELECTRIC: u32 = 3u;
 const BSDF_THIN_DIELECTRIC: u32 = 4u;
 const BSDF_PLASTIC: u32 = 5u;
 
+// The scene's features (src/render/features.rs): pipeline-overridable, so a kernel built
+// for a scene without, say, glass keeps no glass code once the driver folds the constants.
+// Every case of a BSDF or light switch is guarded by its constant. The defaults (all true)
+// are the unspecialised kernels, and what the shader unit tests link.
+override HAS_LAMBERT: bool = true;
+override HAS_SMOOTH_CONDUCTOR: bool = true;
+override HAS_ROUGH_CONDUCTOR: bool = true;
+override HAS_SMOOTH_DIELECTRIC: bool = true;
+override HAS_THIN_DIELECTRIC: bool = true;
+override HAS_PLASTIC: bool = true;
+override HAS_AREA_LIGHTS: bool = true;
+override HAS_POINT_LIGHTS: bool = true;
+override HAS_SPOT_LIGHTS: bool = true;
+override HAS_DIRECTIONAL_LIGHTS: bool = true;
+override HAS_BACKGROUND: bool = true;
+
 // Light kinds (src/gpu/layout.rs GpuLight::kind).
 const LIGHT_AREA: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;

@@ -51,58 +51,65 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
     let pick = light.radiance.w;
     switch light.kind {
         case LIGHT_AREA: {
-            let t = light.triangle;
-            let v0 = tri_geometry[3u * t].xyz;
-            let v1 = tri_geometry[3u * t + 1u].xyz;
-            let v2 = tri_geometry[3u * t + 2u].xyz;
-            let b = square_to_triangle(u.yz);
-            let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
-            let n = normalize(cross(v1 - v0, v2 - v0));
-            let d = q - p;
-            let dist2 = dot(d, d);
-            if dist2 <= 0.0 {
-                return light_sample_none();
+            if HAS_AREA_LIGHTS {
+                let t = light.triangle;
+                let v0 = tri_geometry[3u * t].xyz;
+                let v1 = tri_geometry[3u * t + 1u].xyz;
+                let v2 = tri_geometry[3u * t + 2u].xyz;
+                let b = square_to_triangle(u.yz);
+                let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
+                let n = normalize(cross(v1 - v0, v2 - v0));
+                let d = q - p;
+                let dist2 = dot(d, d);
+                if dist2 <= 0.0 {
+                    return light_sample_none();
+                }
+                let dist = sqrt(dist2);
+                let wi = d / dist;
+                let cos_l = -dot(wi, n);
+                if cos_l == 0.0 || (cos_l < 0.0 && light.double_sided == 0u) {
+                    return light_sample_none();
+                }
+                let pdf = pick * dist2 / (light.position.w * abs(cos_l));
+                let q_off = offset_ray_origin(q, select(-n, n, cos_l > 0.0));
+                let ratio = area_emission_pdf_dir(light.double_sided, cos_l) / dist2;
+                return LightSample(wi, dist, q_off, light.radiance.rgb, pdf, false, ratio);
             }
-            let dist = sqrt(dist2);
-            let wi = d / dist;
-            let cos_l = -dot(wi, n);
-            if cos_l == 0.0 || (cos_l < 0.0 && light.double_sided == 0u) {
-                return light_sample_none();
-            }
-            let pdf = pick * dist2 / (light.position.w * abs(cos_l));
-            let q_off = offset_ray_origin(q, select(-n, n, cos_l > 0.0));
-            let ratio = area_emission_pdf_dir(light.double_sided, cos_l) / dist2;
-            return LightSample(wi, dist, q_off, light.radiance.rgb, pdf, false, ratio);
         }
         case LIGHT_POINT, LIGHT_SPOT: {
-            let d = light.position.xyz - p;
-            let dist2 = dot(d, d);
-            if dist2 <= 0.0 {
-                return light_sample_none();
+            if HAS_POINT_LIGHTS || HAS_SPOT_LIGHTS {
+                let d = light.position.xyz - p;
+                let dist2 = dot(d, d);
+                if dist2 <= 0.0 {
+                    return light_sample_none();
+                }
+                let dist = sqrt(dist2);
+                let wi = d / dist;
+                var intensity = light.radiance.rgb;
+                var p_dir = INV_4PI;
+                if light.kind == LIGHT_SPOT {
+                    let cos_axis = dot(-wi, light.direction.xyz);
+                    intensity *= spot_falloff(cos_axis, light.params.x, light.direction.w);
+                    p_dir = spot_falloff(cos_axis, light.params.x, light.direction.w)
+                        / spot_falloff_integral(light.params.x, light.direction.w);
+                }
+                return LightSample(wi, dist, light.position.xyz, intensity / dist2, pick, true, p_dir / dist2);
             }
-            let dist = sqrt(dist2);
-            let wi = d / dist;
-            var intensity = light.radiance.rgb;
-            var p_dir = INV_4PI;
-            if light.kind == LIGHT_SPOT {
-                let cos_axis = dot(-wi, light.direction.xyz);
-                intensity *= spot_falloff(cos_axis, light.params.x, light.direction.w);
-                p_dir = spot_falloff(cos_axis, light.params.x, light.direction.w)
-                    / spot_falloff_integral(light.params.x, light.direction.w);
-            }
-            return LightSample(wi, dist, light.position.xyz, intensity / dist2, pick, true, p_dir / dist2);
         }
         case LIGHT_DIRECTIONAL: {
-            return LightSample(-light.direction.xyz, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick, true, disk_pdf(light));
+            if HAS_DIRECTIONAL_LIGHTS {
+                return LightSample(-light.direction.xyz, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick, true, disk_pdf(light));
+            }
         }
         case LIGHT_BACKGROUND: {
-            let wi = square_to_uniform_sphere(u.yz);
-            return LightSample(wi, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick * INV_4PI, false, disk_pdf(light));
+            if HAS_BACKGROUND {
+                let wi = square_to_uniform_sphere(u.yz);
+                return LightSample(wi, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick * INV_4PI, false, disk_pdf(light));
+            }
         }
-        default: {
-            return light_sample_none();
-        }
+        default: {}
     }
+    return light_sample_none();
 }
 
 // Solid-angle pdf with which sample_light would have chosen a point on area light `index`
@@ -168,64 +175,74 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
     e.valid = true;
     switch light.kind {
         case LIGHT_AREA: {
-            let t = light.triangle;
-            let v0 = tri_geometry[3u * t].xyz;
-            let v1 = tri_geometry[3u * t + 1u].xyz;
-            let v2 = tri_geometry[3u * t + 2u].xyz;
-            let b = square_to_triangle(u0.yz);
-            let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
-            let n = normalize(cross(v1 - v0, v2 - v0));
-            // A double-sided emitter picks its face with u1.z.
-            let side = select(1.0, -1.0, light.double_sided != 0u && u1.z < 0.5);
-            let local = square_to_cosine_hemisphere(u1.xy);
-            if local.z <= 0.0 {
-                return emitted_ray_none();
+            if HAS_AREA_LIGHTS {
+                let t = light.triangle;
+                let v0 = tri_geometry[3u * t].xyz;
+                let v1 = tri_geometry[3u * t + 1u].xyz;
+                let v2 = tri_geometry[3u * t + 2u].xyz;
+                let b = square_to_triangle(u0.yz);
+                let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
+                let n = normalize(cross(v1 - v0, v2 - v0));
+                // A double-sided emitter picks its face with u1.z.
+                let side = select(1.0, -1.0, light.double_sided != 0u && u1.z < 0.5);
+                let local = square_to_cosine_hemisphere(u1.xy);
+                if local.z <= 0.0 {
+                    return emitted_ray_none();
+                }
+                let direct_pdf_a = pick / light.position.w;
+                let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(light.double_sided, local.z);
+                e.dir = to_world(frame_from_normal(side * n), local);
+                e.origin = offset_ray_origin(q, side * n);
+                e.beta = light.radiance.rgb * (local.z / emission_pdf_w);
+                e.mis = mis_light_start(direct_pdf_a, emission_pdf_w, local.z, false, h);
+                e.point = q;
+                e.normal = n;
+                e.direct_pdf_a = direct_pdf_a;
+                e.triangle = t;
             }
-            let direct_pdf_a = pick / light.position.w;
-            let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(light.double_sided, local.z);
-            e.dir = to_world(frame_from_normal(side * n), local);
-            e.origin = offset_ray_origin(q, side * n);
-            e.beta = light.radiance.rgb * (local.z / emission_pdf_w);
-            e.mis = mis_light_start(direct_pdf_a, emission_pdf_w, local.z, false, h);
-            e.point = q;
-            e.normal = n;
-            e.direct_pdf_a = direct_pdf_a;
-            e.triangle = t;
         }
         case LIGHT_POINT: {
-            e.origin = light.position.xyz;
-            e.dir = square_to_uniform_sphere(u1.xy);
-            e.beta = light.radiance.rgb * (4.0 * PI / pick);
-            e.mis = mis_light_start(pick, pick * INV_4PI, 1.0, true, h);
+            if HAS_POINT_LIGHTS {
+                e.origin = light.position.xyz;
+                e.dir = square_to_uniform_sphere(u1.xy);
+                e.beta = light.radiance.rgb * (4.0 * PI / pick);
+                e.mis = mis_light_start(pick, pick * INV_4PI, 1.0, true, h);
+            }
         }
         case LIGHT_SPOT: {
-            let local = square_to_spot_cone(u1, light.params.x, light.direction.w);
-            let p_dir = spot_cone_pdf(local, light.params.x, light.direction.w);
-            if p_dir <= 0.0 {
-                return emitted_ray_none();
+            if HAS_SPOT_LIGHTS {
+                let local = square_to_spot_cone(u1, light.params.x, light.direction.w);
+                let p_dir = spot_cone_pdf(local, light.params.x, light.direction.w);
+                if p_dir <= 0.0 {
+                    return emitted_ray_none();
+                }
+                e.origin = light.position.xyz;
+                e.dir = to_world(frame_from_normal(light.direction.xyz), local);
+                let falloff = spot_falloff(local.z, light.params.x, light.direction.w);
+                e.beta = light.radiance.rgb * (falloff / (pick * p_dir));
+                e.mis = mis_light_start(pick, pick * p_dir, 1.0, true, h);
             }
-            e.origin = light.position.xyz;
-            e.dir = to_world(frame_from_normal(light.direction.xyz), local);
-            let falloff = spot_falloff(local.z, light.params.x, light.direction.w);
-            e.beta = light.radiance.rgb * (falloff / (pick * p_dir));
-            e.mis = mis_light_start(pick, pick * p_dir, 1.0, true, h);
         }
         case LIGHT_DIRECTIONAL: {
-            let d = light.direction.xyz;
-            e.origin = disk_origin(light, d, u1.xy);
-            e.dir = d;
-            e.beta = light.radiance.rgb / (pick * disk_pdf(light));
-            e.mis = mis_light_start(pick, pick * disk_pdf(light), 1.0, true, h);
-            e.from_infinity = true;
+            if HAS_DIRECTIONAL_LIGHTS {
+                let d = light.direction.xyz;
+                e.origin = disk_origin(light, d, u1.xy);
+                e.dir = d;
+                e.beta = light.radiance.rgb / (pick * disk_pdf(light));
+                e.mis = mis_light_start(pick, pick * disk_pdf(light), 1.0, true, h);
+                e.from_infinity = true;
+            }
         }
         case LIGHT_BACKGROUND: {
-            let d = square_to_uniform_sphere(u1.xy);
-            let emission_pdf_w = pick * INV_4PI * disk_pdf(light);
-            e.origin = disk_origin(light, d, u0.yz);
-            e.dir = d;
-            e.beta = light.radiance.rgb / emission_pdf_w;
-            e.mis = mis_light_start(pick * INV_4PI, emission_pdf_w, 1.0, false, h);
-            e.from_infinity = true;
+            if HAS_BACKGROUND {
+                let d = square_to_uniform_sphere(u1.xy);
+                let emission_pdf_w = pick * INV_4PI * disk_pdf(light);
+                e.origin = disk_origin(light, d, u0.yz);
+                e.dir = d;
+                e.beta = light.radiance.rgb / emission_pdf_w;
+                e.mis = mis_light_start(pick * INV_4PI, emission_pdf_w, 1.0, false, h);
+                e.from_infinity = true;
+            }
         }
         default: {
             return emitted_ray_none();

@@ -38,7 +38,7 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
     }
     let light = bitcast<u32>(tri_geometry[3u * tri + 1u].w);
     var w = 1.0;
-    if light != INVALID {
+    if HAS_AREA_LIGHTS && light != INVALID {
         let direct_pdf_a = area_light_pdf_a(light);
         let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(lights[light].double_sided, cos_l);
         w = mis_weight_emitter_hit(vertex_mis_state(v), direct_pdf_a, emission_pdf_w, connections, h);

@@ -38,7 +38,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         let hit = trace_closest(org, dir, F32_MAX);
         rays += 1u;
         if hit.tri == INVALID {
-            if params.background_light != INVALID {
+            if HAS_BACKGROUND && params.background_light != INVALID {
                 eye_vertices[base + count] = PathVertex(
                     vec4<f32>(dir, bitcast<f32>(INVALID)),
                     vec4<f32>(beta, mis_state.dvcm),

@@ -5,6 +5,7 @@ use crate::converge::report::{Crop, checkpoints_csv, crop_strip, markdown_table}
 use crate::converge::{AlgorithmRun, Reference, plot, run_algorithm};
 use crate::gpu::GpuContext;
 use crate::image::{ImageRgb, RenderMetadata, read_exr, write_exr, write_png};
+use crate::render::features::KernelFeatures;
 use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
 use crate::scene::builtin::default_scene;
 use crate::scene::{LoadOptions, Scene, load_gltf};
@@ -60,6 +61,13 @@ pub struct ConvergeArgs {
     pub exposure: f32,
     #[arg(long)]
     pub adapter: Option<String>,
+    /// Run each algorithm twice, with kernels specialised to the scene and with the full
+    /// ones, side by side (labelled ALGO and ALGO-full).
+    #[arg(long)]
+    pub compare_full_kernels: bool,
+    /// Which kernels to build when not comparing both.
+    #[arg(long, value_enum, default_value_t = KernelFeatures::Scene)]
+    pub features: KernelFeatures,
 }
 
 pub fn run(args: ConvergeArgs) -> Result<()> {
@@ -114,12 +122,29 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         .map(|m| super::read_mask(m, args.invert_mask))
         .transpose()?;
 
+    let kernels: Vec<KernelFeatures> = if args.compare_full_kernels {
+        vec![KernelFeatures::Scene, KernelFeatures::Full]
+    } else {
+        vec![args.features]
+    };
     let mut runs: Vec<AlgorithmRun> = Vec::new();
-    for &algorithm in &args.algos {
+    for (algorithm, kernels) in args
+        .algos
+        .iter()
+        .flat_map(|&a| kernels.iter().map(move |&k| (a, k)))
+    {
         if stop.load(Ordering::SeqCst) {
             break;
         }
-        log::info!("{}: rendering for {} s", algorithm.name(), args.time);
+        let settings = RenderSettings {
+            kernels,
+            ..settings.clone()
+        };
+        log::info!(
+            "{}: rendering for {} s ({kernels:?} kernels)",
+            algorithm.name(),
+            args.time
+        );
         let target = Reference {
             image: &reference,
             mask: mask.as_deref(),
@@ -135,7 +160,7 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         };
         if meta.spp > 0 {
             write_exr(
-                &args.out.join(format!("{}.exr", algorithm.name())),
+                &args.out.join(format!("{}.exr", run.label())),
                 &run.image,
                 &meta,
             )?;
@@ -298,7 +323,7 @@ fn write_outputs(
         md,
         "- Time is render time only: each checkpoint's readback and metrics ran with the clock stopped ({}).\n",
         runs.iter()
-            .map(|r| format!("{} {:.2} s", r.algorithm.name(), r.readback_seconds))
+            .map(|r| format!("{} {:.2} s", r.label(), r.readback_seconds))
             .collect::<Vec<_>>()
             .join(", ")
     );
@@ -312,7 +337,7 @@ fn write_outputs(
         md,
         "Crops at equal time (`crops.png`), columns: {}, reference; rows: the crops {}.\n",
         runs.iter()
-            .map(|r| r.algorithm.name().to_uppercase())
+            .map(|r| r.label().to_uppercase())
             .collect::<Vec<_>>()
             .join(", "),
         crops

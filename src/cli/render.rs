@@ -4,6 +4,7 @@
 use crate::gpu::GpuContext;
 use crate::gpu::shaders::SplatMode;
 use crate::image::{ImageRgb, RenderMetadata, write_image};
+use crate::render::features::KernelFeatures;
 use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
 use crate::scene::builtin::default_scene;
 use crate::scene::{LoadOptions, load_gltf};
@@ -73,6 +74,9 @@ pub struct RenderArgs {
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Kernels specialised to the scene's BSDF and light kinds, or the full ones.
+    #[arg(long, value_enum, default_value_t = KernelFeatures::Scene)]
+    pub features: KernelFeatures,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -153,6 +157,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             SplatChoice::Fixed => Some(SplatMode::Fixed),
         },
         strategies: args.strategies.is_some(),
+        kernels: args.features,
     };
     let mut renderer = Renderer::new(&ctx, &scene, settings)?;
 

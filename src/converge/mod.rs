@@ -12,6 +12,7 @@ pub mod report;
 use crate::gpu::GpuContext;
 use crate::image::ImageRgb;
 use crate::image::metrics::compare;
+use crate::render::features::KernelFeatures;
 use crate::render::{Algorithm, RenderSettings, Renderer};
 use crate::scene::Scene;
 use anyhow::Result;
@@ -32,6 +33,7 @@ pub struct Checkpoint {
 /// One algorithm's run to the budget.
 pub struct AlgorithmRun {
     pub algorithm: Algorithm,
+    pub kernels: KernelFeatures,
     pub checkpoints: Vec<Checkpoint>,
     /// The image at the budget.
     pub image: ImageRgb,
@@ -46,6 +48,14 @@ pub struct AlgorithmRun {
 }
 
 impl AlgorithmRun {
+    /// The algorithm's name, with "-full" for the unspecialised kernels.
+    pub fn label(&self) -> String {
+        match self.kernels {
+            KernelFeatures::Scene => self.algorithm.name().to_string(),
+            KernelFeatures::Full => format!("{}-full", self.algorithm.name()),
+        }
+    }
+
     pub fn spp(&self) -> u32 {
         self.checkpoints.last().map_or(0, |c| c.spp)
     }
@@ -202,6 +212,7 @@ pub fn run_algorithm(
     }
     Ok(AlgorithmRun {
         algorithm,
+        kernels: settings.kernels,
         checkpoints,
         image,
         render_seconds: clock,

@@ -69,7 +69,7 @@ pub fn error_plot_svg(runs: &[AlgorithmRun], title: &str) -> Result<String> {
             chart
                 .draw_series(LineSeries::new(series.clone(), c.stroke_width(2)))
                 .map_err(|e| anyhow!("{e}"))?
-                .label(run.algorithm.name().to_uppercase())
+                .label(run.label().to_uppercase())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
                 });

@@ -56,7 +56,9 @@ impl GpuContext {
             info.driver_info
         );
 
-        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_FLOAT32_ATOMIC;
+        let wanted = wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::SHADER_FLOAT32_ATOMIC
+            | wgpu::Features::PIPELINE_CACHE;
         let features = adapter.features() & wanted;
         // The adapter's own limits: buffers are sized from them, never from guesses.
         let limits = adapter.limits();

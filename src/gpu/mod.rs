@@ -1,8 +1,9 @@
 //! Everything that touches wgpu below the passes: the device, the shared struct layouts,
-//! shader assembly, pipelines, the packed scene buffers and readback.
+//! shader assembly, pipelines and their disk cache, the packed scene buffers and readback.
 
 pub mod context;
 pub mod layout;
+pub mod pipeline_cache;
 pub mod pipelines;
 pub mod readback;
 pub mod scene_buffers;

@@ -1,6 +1,7 @@
 //! Bind group layouts and compute pipelines for the passes (bindings.wgsl is the other side).
 
 use super::shaders::{Pass, SplatMode, pass_source};
+use crate::render::features::FeatureSet;
 use std::time::Instant;
 
 /// Group 0: the per-wave parameters (dynamic offset) and the scene; group 1: path state.
@@ -31,7 +32,14 @@ pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntr
 }
 
 impl PassPipelines {
-    pub fn new(device: &wgpu::Device, params_size: u64, splat: SplatMode) -> PassPipelines {
+    pub fn new(
+        device: &wgpu::Device,
+        params_size: u64,
+        splat: SplatMode,
+        features: &FeatureSet,
+        cache: Option<&wgpu::PipelineCache>,
+    ) -> PassPipelines {
+        let constants = features.constants();
         let start = Instant::now();
         let mut scene_entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
@@ -72,8 +80,11 @@ impl PassPipelines {
                     layout: Some(&layout),
                     module: &module,
                     entry_point: Some(pass.entry_point()),
-                    compilation_options: Default::default(),
-                    cache: None,
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        zero_initialize_workgroup_memory: true,
+                    },
+                    cache,
                 });
                 (pass, pipeline)
             })

@@ -4,6 +4,7 @@
 //! every (s,t) with MIS.
 
 pub mod camera;
+pub mod features;
 pub mod renderer;
 pub mod strategies;
 pub mod timing;

@@ -12,12 +12,14 @@
 //! limit, passes 1–5 run in waves of pixels (and of light subpaths, in proportion).
 
 use super::camera::set_camera;
+use super::features::{FeatureSet, KernelFeatures};
 use super::strategies::Technique;
 use super::timing::PassTimer;
 use super::waves::{Wave, plan_waves};
 use super::{Algorithm, MisHeuristic};
 use crate::gpu::GpuContext;
 use crate::gpu::layout::{FrameParams, PathVertex};
+use crate::gpu::pipeline_cache::DiskPipelineCache;
 use crate::gpu::pipelines::{PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, dispatch_size};
 use crate::gpu::readback::{read_buffer, read_buffer_range};
 use crate::gpu::scene_buffers::SceneBuffers;
@@ -27,6 +29,7 @@ use crate::scene::bvh::Bvh;
 use crate::scene::lights::LightSet;
 use anyhow::{Result, bail};
 use std::mem::size_of;
+use std::time::Instant;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -45,6 +48,8 @@ pub struct RenderSettings {
     pub splat: Option<SplatMode>,
     /// Also accumulate each (s,t) technique of path lengths 2..5 on its own.
     pub strategies: bool,
+    /// Kernels specialised to the scene's BSDF and light kinds, or the full ones.
+    pub kernels: KernelFeatures,
 }
 
 impl Default for RenderSettings {
@@ -60,6 +65,7 @@ impl Default for RenderSettings {
             light_paths: None,
             splat: None,
             strategies: false,
+            kernels: KernelFeatures::Scene,
         }
     }
 }
@@ -110,6 +116,8 @@ pub struct SetupReport {
     pub waves: usize,
     pub light_paths: u32,
     pub splat_mode: Option<SplatMode>,
+    /// The BSDF and light kinds the kernels were compiled for.
+    pub features: String,
 }
 
 /// See [`Renderer::scene_bindings`]. Group 0 takes dynamic offset 0.
@@ -276,9 +284,15 @@ impl Renderer {
             })
         };
         let depth = settings.max_depth as u64;
-        let eye_vertices = storage("eye_vertices", wave_pixels * vertex_bytes);
-        let eye_path_lengths = storage("eye_path_lengths", wave_pixels * 4);
-        let contributions = storage("contributions", wave_pixels * depth * 16);
+        // Buffers only for the subpaths the algorithm traces (LT has no eye subpaths).
+        let eye_pixels = if settings.algorithm.traces_eye_subpaths() {
+            wave_pixels
+        } else {
+            0
+        };
+        let eye_vertices = storage("eye_vertices", eye_pixels * vertex_bytes);
+        let eye_path_lengths = storage("eye_path_lengths", eye_pixels * 4);
+        let contributions = storage("contributions", eye_pixels * depth * 16);
         let accumulation = storage("accumulation", accumulation_bytes);
         let counters = storage("counters", COUNTER_SLOTS * 4);
         let light_vertices = storage("light_vertices", wave_lights * vertex_bytes);
@@ -303,8 +317,19 @@ impl Renderer {
             mapped_at_creation: false,
         });
 
-        let pipelines = PassPipelines::new(&device, params_size, splat_mode);
-        log::info!("shader compile: {:.2} s", pipelines.compile_seconds);
+        let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
+        let disk_cache = DiskPipelineCache::open(ctx);
+        let pipelines = PassPipelines::new(
+            &device,
+            params_size,
+            splat_mode,
+            &features,
+            disk_cache.as_ref().map(|c| &c.cache),
+        );
+        if let Some(c) = &disk_cache {
+            c.save();
+        }
+        log::info!("kernels for {}", features.label());
         let scene_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("scene"),
             layout: &pipelines.scene_layout,
@@ -361,6 +386,31 @@ impl Renderer {
         base_params.mis_heuristic = settings.mis.gpu_code();
         base_params.strategies = settings.strategies as u32;
 
+        // Drivers such as lavapipe compile a pipeline at its first dispatch, not at its
+        // creation: one empty dispatch of every pass moves that cost here, into the compile
+        // time, and out of the first iteration's.
+        let warm_up = Instant::now();
+        {
+            let mut p = base_params;
+            (p.width, p.height, p.max_depth) = (0, 0, 1);
+            (p.pixel_count, p.light_path_count) = (0, 0);
+            queue.write_buffer(&params_buffer, 0, bytemuck::bytes_of(&p));
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut cpass = encoder.begin_compute_pass(&Default::default());
+                for pass in Pass::ALL {
+                    cpass.set_pipeline(pipelines.get(pass));
+                    cpass.set_bind_group(0, &scene_group, &[0]);
+                    cpass.set_bind_group(1, &state_group, &[]);
+                    cpass.dispatch_workgroups(1, 1, 1);
+                }
+            }
+            queue.submit([encoder.finish()]);
+            device.poll(wgpu::PollType::wait_indefinitely())?;
+        }
+        let compile_seconds = pipelines.compile_seconds + warm_up.elapsed().as_secs_f64();
+        log::info!("shader compile and first dispatch: {compile_seconds:.2} s");
+
         let timer = ctx
             .has_timestamps
             .then(|| PassTimer::new(&device, &queue, PARAM_SLOTS * Pass::ALL.len() as u32));
@@ -371,7 +421,7 @@ impl Renderer {
             bvh_depth: bvh.depth,
             bvh_build_seconds: bvh.build_seconds,
             bvh_sah_cost: bvh.sah_cost,
-            shader_compile_seconds: pipelines.compile_seconds,
+            shader_compile_seconds: compile_seconds,
             scene_bytes: scene_buffers.bytes,
             waves: waves.len(),
             light_paths: light_paths as u32,
@@ -379,6 +429,7 @@ impl Renderer {
                 .algorithm
                 .traces_light_subpaths()
                 .then_some(splat_mode),
+            features: features.label(),
         };
         Ok(Renderer {
             device,

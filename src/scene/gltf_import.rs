@@ -55,11 +55,24 @@ pub fn load_gltf(path: &Path, opts: &LoadOptions) -> anyhow::Result<Scene> {
         let file = dir.join(uri);
         std::fs::read(&file).map_err(|e| format!("cannot read '{uri}' ({}): {e}", file.display()))
     };
-    let name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| label.clone());
+    let name = scene_name(path).unwrap_or_else(|| label.clone());
     load_guarded(&label, name, &bytes, &resolve, opts)
+}
+
+/// The scene's name for logs, stats and EXR headers: the file stem, or the folder's name when
+/// the stem says nothing (`cornell_box/scene.gltf` is "cornell_box").
+fn scene_name(path: &Path) -> Option<String> {
+    let stem = path.file_stem()?.to_string_lossy().into_owned();
+    let generic = ["scene", "model", "index", "main"].contains(&stem.to_lowercase().as_str());
+    let folder = path.canonicalize().ok().and_then(|p| {
+        p.parent()?
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+    });
+    match folder {
+        Some(f) if generic => Some(f),
+        _ => Some(stem),
+    }
 }
 
 /// Loads from memory: `name` is used in error messages and Scene::name; `resolve(uri)` returns

@@ -276,7 +276,8 @@ fn external_buffer_from_disk_and_missing_bin() {
     .unwrap();
     std::fs::write(dir.path().join("my data.bin"), &bin.data).unwrap();
     let s = load_gltf(&good, &LoadOptions::default()).unwrap();
-    assert_eq!(s.name, "scene");
+    let folder = dir.path().canonicalize().unwrap();
+    assert_eq!(s.name, folder.file_name().unwrap().to_string_lossy());
     assert_eq!(s.triangles.len(), 2);
 
     let bad = dir.path().join("nobin.gltf");
@@ -848,7 +849,7 @@ fn data_uri_decoding() {
 fn cornell_spheres_default_scene() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cornell_spheres/scene.gltf");
     let s = load_gltf(&path, &LoadOptions::default()).unwrap();
-    assert_eq!(s.name, "scene");
+    assert_eq!(s.name, "cornell_spheres", "a scene.gltf is named after its folder");
     assert!(
         s.triangles.len() > 150_000,
         "{} triangles",
@@ -873,5 +874,23 @@ fn cornell_spheres_default_scene() {
     assert!(
         s.bounds.min.cmpge(Vec3::splat(-1.0001)).all()
             && s.bounds.max.cmple(Vec3::splat(1.0001)).all()
+    );
+}
+
+#[test]
+fn scene_names_come_from_the_folder_when_the_stem_is_generic() {
+    let dir = tempfile::tempdir().unwrap();
+    let box_dir = dir.path().join("cornell_box");
+    std::fs::create_dir(&box_dir).unwrap();
+    for f in ["scene.gltf", "teapot.glb"] {
+        std::fs::write(box_dir.join(f), "").unwrap();
+    }
+    assert_eq!(
+        scene_name(&box_dir.join("scene.gltf")).as_deref(),
+        Some("cornell_box")
+    );
+    assert_eq!(
+        scene_name(&box_dir.join("teapot.glb")).as_deref(),
+        Some("teapot")
     );
 }

@@ -158,7 +158,7 @@ fn assert_same_image(name: &str, a: &Chunked, b: &Chunked, keep: &dyn Fn(usize) 
 /// An open diffuse box with coloured side walls, a coarse diffuse sphere with smooth normals
 /// (so the adjoint shading-normal correction matters), a small area light on the ceiling, a
 /// point light and a spot light.
-fn diffuse_box() -> Scene {
+pub fn diffuse_box() -> Scene {
     let lambert = |c: Vec3| scenes::material(BsdfKind::Lambert, c, Vec3::ZERO);
     let white = Vec3::splat(0.7);
     let groups = vec![

@@ -8,6 +8,7 @@ mod bsdf;
 mod bvh;
 mod chi2;
 mod convergence;
+mod features;
 mod furnace;
 mod mis;
 mod render;

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Regenerates docs/results.md: `bidir converge` on each scene in assets/ at 256², max depth 8,
+# 60 s per algorithm, against the scene's independent reference. Run from the repository root:
+#   bash docs/make_results.sh
+# It takes about 7 minutes on a 2-core machine with lavapipe. Nothing else should run meanwhile:
+# the timings are the point.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet
+bin=target/release/bidir
+out=docs/results
+rm -rf "$out"
+mkdir -p "$out"
+
+run() { # scene, extra arguments
+  local scene=$1; shift
+  "$bin" converge "assets/$scene/scene.gltf" --reference "assets/$scene/reference.exr" \
+    --algos pt,lt,bpt --time "${RESULTS_TIME:-60}" --width 256 --height 256 --max-depth 8 \
+    --out "$out/$scene" "$@"
+}
+run cornell_spheres
+# The point-light reference is a lower bound where mirror or glass is seen directly.
+run cornell_point_glass --mask assets/cornell_point_glass/mask_specular.png --invert-mask
+# Kernels specialised to each scene against the full ones, side by side, with the driver's
+# shader caches off so the compile times are real.
+for scene in cornell_spheres cornell_point_glass; do
+  MESA_SHADER_CACHE_DISABLE=true BIDIR_PIPELINE_CACHE=off \
+    "$bin" converge "assets/$scene/scene.gltf" --reference "assets/$scene/reference.exr" \
+    --algos pt,bpt --compare-full-kernels --time "${KERNELS_TIME:-30}" --width 256 --height 256 \
+    --max-depth 8 --out "$out/kernels_$scene"
+done
+# The per-algorithm EXRs are large and the PNGs show them; keep the repository small.
+rm -f "$out"/*/*.exr
+
+samples_per_second() { # scene, algorithm (upper case): the samples/s column of its report row
+  awk -F'|' -v a=" $2 " '$2 == a { gsub(/ /, "", $4); print $4 }' "$out/$1/report.md"
+}
+
+{
+  echo "# Results: speed against error"
+  echo
+  echo "Made by \`bash docs/make_results.sh\` on $(date -u +%Y-%m-%d). Each section is the"
+  echo "\`report.md\` that \`bidir converge\` wrote into \`docs/results/<scene>/\`, beside its CSV, plot"
+  echo "and crops."
+  echo
+  for scene in cornell_spheres cornell_point_glass; do
+    sed -e "s|^# Convergence: .*|## $scene|" \
+        -e "s|(error.png)|(results/$scene/error.png)|" \
+        -e "s|(crops.png)|(results/$scene/crops.png)|" "$out/$scene/report.md"
+    echo
+  done
+  echo "## Why some slopes are flatter than −½"
+  echo
+  echo "A slope flatter than −½ means the error stops falling: bias, or an accumulation floor."
+  echo "Both flat curves here are bias that the technique cannot avoid, not a defect:"
+  echo "- LT on cornell_spheres: light tracing through a pinhole never sees the mirror and glass"
+  echo "  spheres (they stay black), so its error converges to that missing part (mean ratio ≈ 0.9)."
+  echo "- PT on cornell_point_glass: path tracing cannot sample point light → glass → diffuse → eye,"
+  echo "  so its diffuse pixels converge to about 4.5% too dark, as Mitsuba's path tracer does."
+  echo
+  echo "## Kernels specialised to the scene against the full ones"
+  echo
+  echo "Each scene's kernels are compiled for the BSDF and light kinds it contains (WGSL override"
+  echo "constants guard every case of the BSDF and light switches; \`src/render/features.rs\`)."
+  echo "\`-FULL\` rows use the unspecialised kernels (\`--features full\`). Both ran in one"
+  echo "\`bidir converge --compare-full-kernels\` per scene, 256², max depth 8, ${KERNELS_TIME:-30} s each,"
+  echo "with Mesa's and bidir's shader caches off so that the compile column is a real compile."
+  echo
+  for scene in cornell_spheres cornell_point_glass; do
+    echo "### $scene"
+    echo
+    grep '^|' "$out/kernels_$scene/report.md"
+    echo
+  done
+  echo "## Against other renderers on this machine"
+  echo
+  echo "cornell_spheres, 256², max depth 8, pixel samples per second. The other renderers' figures"
+  echo "are those DESIGN.md records for this 2-core machine (CPU renderers, measured by the project"
+  echo "before this repository existed); bidir's are from the table above, on lavapipe (Mesa's software"
+  echo "Vulkan on the same 2 cores)."
+  echo
+  echo "| renderer | algorithm | device | samples/s |"
+  echo "|---|---|---|---|"
+  echo "| Mitsuba 3 (llvm) | path | CPU, 2 cores | about 2.7 M |"
+  echo "| LuxCore | PATHCPU | CPU, 2 cores | about 0.6 M |"
+  echo "| LuxCore | BIDIRCPU | CPU, 2 cores | about 0.24 M |"
+  echo "| bidir | PT | lavapipe, 2 cores | $(samples_per_second cornell_spheres PT) |"
+  echo "| bidir | LT | lavapipe, 2 cores | $(samples_per_second cornell_spheres LT) |"
+  echo "| bidir | BPT | lavapipe, 2 cores | $(samples_per_second cornell_spheres BPT) |"
+  echo
+  echo "Mitsuba's path tracer at 256 spp reaches relMSE 0.01426 on cornell_spheres in 7.2 s"
+  echo "(../shared/scenes/README.md). bidir's estimators match Mitsuba's error per sample (README);"
+  echo "its samples per second on a software rasteriser's compute path are the gap."
+} > docs/results.md
+echo "wrote docs/results.md"

@@ -1,0 +1,181 @@
+//! The feature set of a scene: which BSDF and light kinds it contains. The passes are
+//! compiled for exactly that set: every case of a BSDF or light switch is guarded by a WGSL
+//! `override` constant (`HAS_*` in common.wgsl), so the driver folds the cases a scene lacks
+//! out of the kernel. `FeatureSet::full()` keeps everything, for comparison (`--features full`).
+
+use crate::scene::lights::{LightKind, LightSet};
+use crate::scene::{BsdfKind, PunctualLight, Scene};
+
+/// The override constants, in the order of the bits of `FeatureSet::bsdfs` and `::lights`.
+const BSDF_CONSTANTS: [(&str, BsdfKind); 6] = [
+    ("HAS_LAMBERT", BsdfKind::Lambert),
+    ("HAS_SMOOTH_CONDUCTOR", BsdfKind::SmoothConductor),
+    ("HAS_ROUGH_CONDUCTOR", BsdfKind::RoughConductor),
+    ("HAS_SMOOTH_DIELECTRIC", BsdfKind::SmoothDielectric),
+    ("HAS_THIN_DIELECTRIC", BsdfKind::ThinDielectric),
+    ("HAS_PLASTIC", BsdfKind::Plastic),
+];
+const LIGHT_CONSTANTS: [&str; 5] = [
+    "HAS_AREA_LIGHTS",
+    "HAS_POINT_LIGHTS",
+    "HAS_SPOT_LIGHTS",
+    "HAS_DIRECTIONAL_LIGHTS",
+    "HAS_BACKGROUND",
+];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FeatureSet {
+    /// Bit i: BSDF_CONSTANTS[i] occurs on some triangle.
+    pub bsdfs: u8,
+    /// Bit i: LIGHT_CONSTANTS[i] is among the lights with positive power.
+    pub lights: u8,
+}
+
+/// Which kernels to build: for the scene, or the unspecialised ones.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KernelFeatures {
+    /// Only the BSDF and light code the scene uses.
+    #[default]
+    Scene,
+    /// Every BSDF and light kind.
+    Full,
+}
+
+fn bsdf_bit(kind: BsdfKind) -> u8 {
+    let i = BSDF_CONSTANTS
+        .iter()
+        .position(|(_, k)| *k == kind)
+        .expect("every BSDF kind has a constant");
+    1 << i
+}
+
+fn light_bit(kind: &LightKind) -> u8 {
+    1 << match kind {
+        LightKind::Area { .. } => 0,
+        LightKind::Punctual(PunctualLight::Point { .. }) => 1,
+        LightKind::Punctual(PunctualLight::Spot { .. }) => 2,
+        LightKind::Punctual(PunctualLight::Directional { .. }) => 3,
+        LightKind::Background { .. } => 4,
+    }
+}
+
+impl FeatureSet {
+    /// Everything: the unspecialised kernels.
+    pub fn full() -> FeatureSet {
+        FeatureSet {
+            bsdfs: (1 << BSDF_CONSTANTS.len()) - 1,
+            lights: (1 << LIGHT_CONSTANTS.len()) - 1,
+        }
+    }
+
+    /// What `scene` uses: the kinds of the materials its triangles reference, and of the
+    /// lights that made it into the light distribution.
+    pub fn of(scene: &Scene, lights: &LightSet) -> FeatureSet {
+        let mut used = vec![false; scene.materials.len()];
+        for t in &scene.triangles {
+            used[t.material as usize] = true;
+        }
+        let bsdfs = scene
+            .materials
+            .iter()
+            .zip(&used)
+            .filter(|(_, u)| **u)
+            .fold(0, |b, (m, _)| b | bsdf_bit(m.kind));
+        let lights = lights.lights.iter().fold(0, |b, l| b | light_bit(&l.kind));
+        FeatureSet { bsdfs, lights }
+    }
+
+    pub fn for_kernels(kernels: KernelFeatures, scene: &Scene, lights: &LightSet) -> FeatureSet {
+        match kernels {
+            KernelFeatures::Scene => FeatureSet::of(scene, lights),
+            KernelFeatures::Full => FeatureSet::full(),
+        }
+    }
+
+    pub fn has_bsdf(&self, kind: BsdfKind) -> bool {
+        self.bsdfs & bsdf_bit(kind) != 0
+    }
+
+    /// Whether a path can have a delta (specular) vertex.
+    pub fn has_delta_vertices(&self) -> bool {
+        [
+            BsdfKind::SmoothConductor,
+            BsdfKind::SmoothDielectric,
+            BsdfKind::ThinDielectric,
+            BsdfKind::Plastic,
+        ]
+        .iter()
+        .any(|&k| self.has_bsdf(k))
+    }
+
+    /// The pipeline-overridable constants for these features.
+    pub fn constants(&self) -> Vec<(&'static str, f64)> {
+        let bsdfs = BSDF_CONSTANTS
+            .iter()
+            .enumerate()
+            .map(|(i, (name, _))| (*name, f64::from(self.bsdfs >> i & 1)));
+        let lights = LIGHT_CONSTANTS
+            .iter()
+            .enumerate()
+            .map(|(i, name)| (*name, f64::from(self.lights >> i & 1)));
+        bsdfs.chain(lights).collect()
+    }
+
+    /// For logs and stats, e.g. "lambert+smooth_conductor / area".
+    pub fn label(&self) -> String {
+        let on = |names: Vec<&str>| {
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join("+")
+            }
+        };
+        let bsdfs = BSDF_CONSTANTS
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| self.bsdfs >> i & 1 == 1)
+            .map(|(_, (n, _))| n.trim_start_matches("HAS_"))
+            .collect();
+        let lights = LIGHT_CONSTANTS
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| self.lights >> i & 1 == 1)
+            .map(|(_, n)| n.trim_start_matches("HAS_"))
+            .collect();
+        format!("{} / {}", on(bsdfs), on(lights)).to_lowercase()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::LoadOptions;
+    use crate::scene::builtin::default_scene;
+
+    #[test]
+    fn the_cornell_box_needs_lambert_mirror_glass_and_area_lights() {
+        let scene = default_scene(&LoadOptions::default()).unwrap();
+        let f = FeatureSet::of(&scene, &LightSet::build(&scene));
+        assert!(f.has_bsdf(BsdfKind::Lambert));
+        assert!(f.has_bsdf(BsdfKind::SmoothConductor));
+        assert!(f.has_bsdf(BsdfKind::SmoothDielectric));
+        assert!(!f.has_bsdf(BsdfKind::RoughConductor));
+        assert!(!f.has_bsdf(BsdfKind::Plastic));
+        assert_eq!(f.lights, 1, "area lights only");
+        assert!(f.has_delta_vertices());
+        assert_eq!(
+            f.label(),
+            "lambert+smooth_conductor+smooth_dielectric / area_lights"
+        );
+        let c = f.constants();
+        assert_eq!(c.len(), 11);
+        assert!(c.contains(&("HAS_PLASTIC", 0.0)) && c.contains(&("HAS_LAMBERT", 1.0)));
+        assert!(
+            FeatureSet::full()
+                .constants()
+                .iter()
+                .all(|(_, v)| *v == 1.0)
+        );
+    }
+}

@@ -21,16 +21,29 @@ run() { # scene, extra arguments
 run cornell_spheres
 # The point-light reference is a lower bound where mirror or glass is seen directly.
 run cornell_point_glass --mask assets/cornell_point_glass/mask_specular.png --invert-mask
-# Kernels specialised to each scene against the full ones, side by side, with the driver's
-# shader caches off so the compile times are real.
+# Kernels specialised to each scene against the full ones, side by side in one run each.
+# Driver caches stay as a user has them: with Mesa's shader cache switched off, lavapipe's
+# full kernels ran 2.5x slower (trace_eye_subpaths 725-787 ms against 272-326 ms cached, same
+# binary), which would credit specialisation with a driver effect.
 for scene in cornell_spheres cornell_point_glass; do
-  MESA_SHADER_CACHE_DISABLE=true BIDIR_PIPELINE_CACHE=off \
-    "$bin" converge "assets/$scene/scene.gltf" --reference "assets/$scene/reference.exr" \
+  "$bin" converge "assets/$scene/scene.gltf" --reference "assets/$scene/reference.exr" \
     --algos pt,bpt --compare-full-kernels --time "${KERNELS_TIME:-30}" --width 256 --height 256 \
     --max-depth 8 --out "$out/kernels_$scene"
 done
+# Compile times, with Mesa's and bidir's shader caches off so that they are real compiles.
+compile_seconds() { # scene, features
+  MESA_SHADER_CACHE_DISABLE=true BIDIR_PIPELINE_CACHE=off "$bin" render "assets/$1/scene.gltf" \
+    --features "$2" --width 16 --height 16 --spp 1 -o "$out/compile.png" --stats "$out/compile.json" --quiet
+  sed -n 's/.*"shader_compile_seconds": \([0-9.]*\).*/\1/p' "$out/compile.json" | head -1
+}
+: > "$out/compile_times.md"
+for scene in cornell_spheres cornell_point_glass; do
+  printf '| %s | %.2f s | %.2f s |\n' "$scene" "$(compile_seconds $scene scene)" "$(compile_seconds $scene full)" \
+    >> "$out/compile_times.md"
+done
+rm -f "$out/compile.png" "$out/compile.json"
 # The per-algorithm EXRs are large and the PNGs show them; keep the repository small.
-rm -f "$out"/*/*.exr
+rm -f "$out"/*/*.exr "$out/compile_times.md.tmp"
 
 samples_per_second() { # scene, algorithm (upper case): the samples/s column of its report row
   awk -F'|' -v a=" $2 " '$2 == a { gsub(/ /, "", $4); print $4 }' "$out/$1/report.md"
@@ -60,11 +73,17 @@ samples_per_second() { # scene, algorithm (upper case): the samples/s column of 
   echo
   echo "## Kernels specialised to the scene against the full ones"
   echo
-  echo "Each scene's kernels are compiled for the BSDF and light kinds it contains (WGSL override"
-  echo "constants guard every case of the BSDF and light switches; \`src/render/features.rs\`)."
-  echo "\`-FULL\` rows use the unspecialised kernels (\`--features full\`). Both ran in one"
-  echo "\`bidir converge --compare-full-kernels\` per scene, 256², max depth 8, ${KERNELS_TIME:-30} s each,"
-  echo "with Mesa's and bidir's shader caches off so that the compile column is a real compile."
+  echo "Each scene's kernels are compiled for the BSDF and light kinds it contains: WGSL override"
+  echo "constants guard every case of the BSDF and light switches (\`src/render/features.rs\`), and"
+  echo "the strategy-image code is left out unless \`--strategies\` asks for it. \`-FULL\` rows use"
+  echo "the unspecialised kernels (\`--features full\`). Both ran in one"
+  echo "\`bidir converge --compare-full-kernels\` per scene: 256², max depth 8, ${KERNELS_TIME:-30} s each."
+  echo "The compile column there comes from Mesa's shader cache. The real compile times, with the"
+  echo "caches off (shader creation plus the first dispatch, where lavapipe compiles):"
+  echo
+  echo "| scene | specialised | full |"
+  echo "|---|---|---|"
+  cat "$out/compile_times.md"
   echo
   for scene in cornell_spheres cornell_point_glass; do
     echo "### $scene"

@@ -82,7 +82,7 @@ fn intersect_aabb(org: vec3<f32>, inv_dir: vec3<f32>, bmin: vec3<f32>, bmax: vec
 // Moves p off the surface along the geometric normal n (pointing to the side the new ray
 // leaves from) by a few ulps of p, so the ray cannot re-hit the surface it starts on.
 fn offset_ray_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let of_i = vec3<i32>(256.0 * n);
+    let of_i = vec3<i32>(16.0 * n);
     let p_i = bitcast<vec3<f32>>(bitcast<vec3<i32>>(p) + select(of_i, -of_i, p < vec3<f32>(0.0)));
     let near_origin = abs(p) < vec3<f32>(1.0 / 32.0);
     return select(p_i, p + (1.0 / 65536.0) * n, near_origin);

@@ -127,6 +127,7 @@ mod tests {
         let src = crate::gpu::shaders::pass_source(
             crate::gpu::shaders::Pass::ConnectEyeVertices,
             crate::gpu::shaders::SplatMode::Float,
+            true,
         );
         check(
             "Material",

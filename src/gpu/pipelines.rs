@@ -13,6 +13,15 @@ pub struct PassPipelines {
     pub compile_seconds: f64,
 }
 
+/// What the kernels are compiled for: the splat arithmetic, the scene's features (override
+/// constants) and whether the strategy-image bookkeeping exists at all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct KernelConfig {
+    pub splat: SplatMode,
+    pub features: FeatureSet,
+    pub strategies: bool,
+}
+
 /// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl).
 pub const SCENE_BINDINGS: u32 = 6;
 pub const STATE_BINDINGS: u32 = 10;
@@ -35,11 +44,10 @@ impl PassPipelines {
     pub fn new(
         device: &wgpu::Device,
         params_size: u64,
-        splat: SplatMode,
-        features: &FeatureSet,
+        config: &KernelConfig,
         cache: Option<&wgpu::PipelineCache>,
     ) -> PassPipelines {
-        let constants = features.constants();
+        let constants = config.features.constants();
         let start = Instant::now();
         let mut scene_entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
@@ -73,7 +81,9 @@ impl PassPipelines {
             .map(|&pass| {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(pass.entry_point()),
-                    source: wgpu::ShaderSource::Wgsl(pass_source(pass, splat).into()),
+                    source: wgpu::ShaderSource::Wgsl(
+                        pass_source(pass, config.splat, config.strategies).into(),
+                    ),
                 });
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(pass.entry_point()),

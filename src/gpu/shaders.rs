@@ -19,6 +19,7 @@ pub mod modules {
     pub const SPLAT_FLOAT: &str = include_str!("../../shaders/splat_float.wgsl");
     pub const SPLAT_FIXED: &str = include_str!("../../shaders/splat_fixed.wgsl");
     pub const STRATEGIES: &str = include_str!("../../shaders/strategies.wgsl");
+    pub const STRATEGIES_OFF: &str = include_str!("../../shaders/strategies_off.wgsl");
     pub const PASS_TRACE_LIGHT_SUBPATHS: &str =
         include_str!("../../shaders/pass_trace_light_subpaths.wgsl");
     pub const PASS_TRACE_EYE_SUBPATHS: &str =
@@ -73,8 +74,10 @@ pub enum Pass {
     ResolveIteration,
 }
 
-/// Stand-in for the splat module in passes that never splat.
-const NO_SPLAT: &str = "";
+/// Where a pass's module list takes the splat module and the strategy-image module, both
+/// chosen at pipeline creation.
+const SPLAT_SLOT: &str = "// <splat module>";
+const STRATEGIES_SLOT: &str = "// <strategies module>";
 
 impl Pass {
     pub const ALL: [Pass; 6] = [
@@ -98,7 +101,7 @@ impl Pass {
         }
     }
 
-    /// The modules in dependency order; NO_SPLAT marks where the splat module goes.
+    /// The modules in dependency order, with the slots for the chosen modules.
     fn modules(self) -> &'static [&'static str] {
         match self {
             Pass::TraceLightSubpaths => &[
@@ -136,8 +139,8 @@ impl Pass {
                 SCENE,
                 LIGHTS,
                 PATH_VERTEX,
-                NO_SPLAT,
-                STRATEGIES,
+                SPLAT_SLOT,
+                STRATEGIES_SLOT,
                 PASS_CONNECT_EYE_VERTICES,
             ],
             Pass::SplatLightVertices => &[
@@ -151,27 +154,33 @@ impl Pass {
                 SCENE,
                 CAMERA,
                 PATH_VERTEX,
-                NO_SPLAT,
-                STRATEGIES,
+                SPLAT_SLOT,
+                STRATEGIES_SLOT,
                 PASS_SPLAT_LIGHT_VERTICES,
             ],
             Pass::SumEyeContributions => &[COMMON, BINDINGS, PASS_SUM_EYE_CONTRIBUTIONS],
             Pass::ResolveIteration => &[
                 COMMON,
                 BINDINGS,
-                NO_SPLAT,
-                STRATEGIES,
+                SPLAT_SLOT,
+                STRATEGIES_SLOT,
                 PASS_RESOLVE_ITERATION,
             ],
         }
     }
 }
 
-/// The full WGSL source of a pass, with the given splat module.
-pub fn pass_source(pass: Pass, splat: SplatMode) -> String {
+/// The full WGSL source of a pass, with the given splat module, and with the strategy-image
+/// bookkeeping only when `strategies` is on.
+pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool) -> String {
     pass.modules()
         .iter()
-        .map(|&m| if m.is_empty() { splat.module() } else { m })
+        .map(|&m| match m {
+            SPLAT_SLOT => splat.module(),
+            STRATEGIES_SLOT if strategies => STRATEGIES,
+            STRATEGIES_SLOT => STRATEGIES_OFF,
+            _ => m,
+        })
         .collect::<Vec<_>>()
         .join("\n")
 }
@@ -196,11 +205,12 @@ mod tests {
 
     #[test]
     fn every_pass_validates_with_naga() {
-        for (pass, splat) in Pass::ALL
-            .into_iter()
-            .flat_map(|p| [(p, SplatMode::Float), (p, SplatMode::Fixed)])
-        {
-            let src = pass_source(pass, splat);
+        for (pass, splat, strategies) in Pass::ALL.into_iter().flat_map(|p| {
+            [SplatMode::Float, SplatMode::Fixed]
+                .into_iter()
+                .flat_map(move |m| [(p, m, false), (p, m, true)])
+        }) {
+            let src = pass_source(pass, splat, strategies);
             let module = naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{}: {}", pass.entry_point(), e.emit_to_string(&src)));
             let mut validator = naga::valid::Validator::new(

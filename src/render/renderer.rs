@@ -20,7 +20,9 @@ use super::{Algorithm, MisHeuristic};
 use crate::gpu::GpuContext;
 use crate::gpu::layout::{FrameParams, PathVertex};
 use crate::gpu::pipeline_cache::DiskPipelineCache;
-use crate::gpu::pipelines::{PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, dispatch_size};
+use crate::gpu::pipelines::{
+    KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, dispatch_size,
+};
 use crate::gpu::readback::{read_buffer, read_buffer_range};
 use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
@@ -319,11 +321,15 @@ impl Renderer {
 
         let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
         let disk_cache = DiskPipelineCache::open(ctx);
+        let config = KernelConfig {
+            splat: splat_mode,
+            features,
+            strategies: settings.strategies,
+        };
         let pipelines = PassPipelines::new(
             &device,
             params_size,
-            splat_mode,
-            &features,
+            &config,
             disk_cache.as_ref().map(|c| &c.cache),
         );
         if let Some(c) = &disk_cache {

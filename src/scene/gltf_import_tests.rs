@@ -849,7 +849,10 @@ fn data_uri_decoding() {
 fn cornell_spheres_default_scene() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cornell_spheres/scene.gltf");
     let s = load_gltf(&path, &LoadOptions::default()).unwrap();
-    assert_eq!(s.name, "cornell_spheres", "a scene.gltf is named after its folder");
+    assert_eq!(
+        s.name, "cornell_spheres",
+        "a scene.gltf is named after its folder"
+    );
     assert!(
         s.triangles.len() > 150_000,
         "{} triangles",

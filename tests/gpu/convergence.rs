@@ -16,13 +16,13 @@ use bidir::scene::{BsdfKind, LoadOptions, PunctualLight, Scene, load_gltf};
 use glam::{DVec3, Vec3};
 
 /// Per-pixel mean over chunks and the variance of that mean, per channel.
-struct Chunked {
+pub struct Chunked {
     size: u32,
     mean: Vec<[f64; 3]>,
     var_of_mean: Vec<[f64; 3]>,
 }
 
-fn render_chunks(
+pub fn render_chunks(
     scene: &Scene,
     algorithm: Algorithm,
     size: u32,
@@ -81,7 +81,7 @@ fn render_chunks(
 }
 
 /// Asserts that `a` and `b` estimate the same image on the pixels where `keep` holds.
-fn assert_same_image(name: &str, a: &Chunked, b: &Chunked, keep: &dyn Fn(usize) -> bool) {
+pub fn assert_same_image(name: &str, a: &Chunked, b: &Chunked, keep: &dyn Fn(usize) -> bool) {
     let size = a.size as usize;
     let kept: Vec<usize> = (0..size * size).filter(|&i| keep(i)).collect();
     assert!(

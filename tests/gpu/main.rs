@@ -10,6 +10,7 @@ mod chi2;
 mod convergence;
 mod features;
 mod furnace;
+mod hard_cases;
 mod mis;
 mod render;
 mod splats;

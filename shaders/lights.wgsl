@@ -41,6 +41,21 @@ fn light_pick_probability(index: u32) -> f32 {
     return lights[index].radiance.w;
 }
 
+// A uniform point on area light `light`'s triangle, with the triangle's unit front normal.
+struct AreaPoint {
+    p: vec3<f32>,
+    n: vec3<f32>,
+}
+
+fn area_light_point(light: Light, u: vec2<f32>) -> AreaPoint {
+    let t = light.triangle;
+    let v0 = tri_geometry[3u * t].xyz;
+    let v1 = tri_geometry[3u * t + 1u].xyz;
+    let v2 = tri_geometry[3u * t + 2u].xyz;
+    let b = square_to_triangle(u);
+    return AreaPoint((1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2, normalize(cross(v1 - v0, v2 - v0)));
+}
+
 // Samples a light (chosen by power) as seen from p. u.x picks the light, u.yz the point.
 fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
     if params.light_count == 0u {
@@ -52,13 +67,9 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
     switch light.kind {
         case LIGHT_AREA: {
             if HAS_AREA_LIGHTS {
-                let t = light.triangle;
-                let v0 = tri_geometry[3u * t].xyz;
-                let v1 = tri_geometry[3u * t + 1u].xyz;
-                let v2 = tri_geometry[3u * t + 2u].xyz;
-                let b = square_to_triangle(u.yz);
-                let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
-                let n = normalize(cross(v1 - v0, v2 - v0));
+                let point = area_light_point(light, u.yz);
+                let q = point.p;
+                let n = point.n;
                 let d = q - p;
                 let dist2 = dot(d, d);
                 if dist2 <= 0.0 {
@@ -176,13 +187,9 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
     switch light.kind {
         case LIGHT_AREA: {
             if HAS_AREA_LIGHTS {
-                let t = light.triangle;
-                let v0 = tri_geometry[3u * t].xyz;
-                let v1 = tri_geometry[3u * t + 1u].xyz;
-                let v2 = tri_geometry[3u * t + 2u].xyz;
-                let b = square_to_triangle(u0.yz);
-                let q = (1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2;
-                let n = normalize(cross(v1 - v0, v2 - v0));
+                let point = area_light_point(light, u0.yz);
+                let q = point.p;
+                let n = point.n;
                 // A double-sided emitter picks its face with u1.z.
                 let side = select(1.0, -1.0, light.double_sided != 0u && u1.z < 0.5);
                 let local = square_to_cosine_hemisphere(u1.xy);
@@ -198,7 +205,7 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
                 e.point = q;
                 e.normal = n;
                 e.direct_pdf_a = direct_pdf_a;
-                e.triangle = t;
+                e.triangle = light.triangle;
             }
         }
         case LIGHT_POINT: {

@@ -64,29 +64,13 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
             break;
         }
 
-        // Continue by sampling the BSDF in the shading frame on wo's side.
-        let front = dot(wo, sp.ng) > 0.0;
-        let side = select(-1.0, 1.0, front);
-        let frame = frame_from_normal(side * sp.ns);
-        let wo_l = to_local(frame, wo);
-        let s = bsdf_sample(m, wo_l, front, rng_3d(&rng), MODE_RADIANCE);
-        if !s.valid {
+        let sc = scatter(m, sp.p, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_RADIANCE, mis_state, h);
+        if !sc.valid {
             break;
         }
-        let wi = to_world(frame, s.wi);
-        // Reflection must stay on wo's geometric side, transmission must cross it: a shading
-        // normal that disagrees with the geometry would otherwise leak light.
-        let wi_side = dot(wi, sp.ng) * side;
-        if wi_side == 0.0 || ((wi_side > 0.0) != (s.wi.z > 0.0)) {
-            break;
-        }
-        beta *= s.weight;
-        eta_scale *= s.eta * s.eta;
-        var pdf_rev = 0.0;
-        if s.pdf > 0.0 {
-            pdf_rev = bsdf_pdf(m, s.wi, wo_l, front);
-        }
-        mis_state = mis_after_scatter(mis_state, s.pdf, pdf_rev, abs(wi_side), h);
+        beta *= sc.weight;
+        eta_scale *= sc.eta * sc.eta;
+        mis_state = sc.mis;
 
         if depth >= params.rr_depth {
             let survive = min(max3(beta) * eta_scale, 0.95);
@@ -98,8 +82,8 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         if max3(beta) <= 0.0 {
             break;
         }
-        org = offset_ray_origin(sp.p, select(-sp.ng, sp.ng, wi_side * side > 0.0));
-        dir = wi;
+        org = sc.next_origin;
+        dir = sc.wi;
     }
     eye_path_lengths[local] = count;
     atomicAdd(&counters[COUNTER_RAYS_EYE], rays);

@@ -68,27 +68,13 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
             break;
         }
 
-        let front = dot(wo, sp.ng) > 0.0;
-        let side = select(-1.0, 1.0, front);
-        let frame = frame_from_normal(side * sp.ns);
-        let wo_l = to_local(frame, wo);
-        let s = bsdf_sample(m, wo_l, front, rng_3d(&rng), MODE_IMPORTANCE);
-        if !s.valid {
+        let sc = scatter(m, sp.p, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_IMPORTANCE, mis_state, h);
+        if !sc.valid {
             break;
         }
-        let wi = to_world(frame, s.wi);
-        let wi_side = dot(wi, sp.ng) * side;
-        if wi_side == 0.0 || ((wi_side > 0.0) != (s.wi.z > 0.0)) {
-            break;
-        }
-        let weight = s.weight * shading_normal_correction(wo, wi, sp.ns, sp.ng);
-        beta *= weight;
-        scale *= max3(weight);
-        var pdf_rev = 0.0;
-        if s.pdf > 0.0 {
-            pdf_rev = bsdf_pdf(m, s.wi, wo_l, front);
-        }
-        mis_state = mis_after_scatter(mis_state, s.pdf, pdf_rev, abs(wi_side), h);
+        beta *= sc.weight;
+        scale *= max3(sc.weight);
+        mis_state = sc.mis;
 
         if depth >= params.rr_depth {
             let survive = min(scale, 0.95);
@@ -101,8 +87,8 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         if max3(beta) <= 0.0 {
             break;
         }
-        org = offset_ray_origin(sp.p, select(-sp.ng, sp.ng, wi_side * side > 0.0));
-        dir = wi;
+        org = sc.next_origin;
+        dir = sc.wi;
     }
     light_path_lengths[local] = count;
     atomicAdd(&counters[COUNTER_RAYS_LIGHT], rays);

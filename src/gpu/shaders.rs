@@ -1,6 +1,6 @@
 //! Shader assembly: each pass is one entry-point file plus the modules it needs, concatenated
 //! in dependency order, with the splat module chosen at pipeline creation. The pure modules
-//! (common, rng, sampling, intersect, bsdf, mis) have no bindings, so the shader unit tests
+//! (common, rng, sampling, intersect, bsdf, mis, scatter) have no bindings, so the shader unit tests
 //! link them on their own.
 
 /// The WGSL modules, embedded at compile time.
@@ -11,6 +11,7 @@ pub mod modules {
     pub const INTERSECT: &str = include_str!("../../shaders/intersect.wgsl");
     pub const BSDF: &str = include_str!("../../shaders/bsdf.wgsl");
     pub const MIS: &str = include_str!("../../shaders/mis.wgsl");
+    pub const SCATTER: &str = include_str!("../../shaders/scatter.wgsl");
     pub const BINDINGS: &str = include_str!("../../shaders/bindings.wgsl");
     pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
     pub const LIGHTS: &str = include_str!("../../shaders/lights.wgsl");
@@ -111,6 +112,7 @@ impl Pass {
                 INTERSECT,
                 BSDF,
                 MIS,
+                SCATTER,
                 BINDINGS,
                 SCENE,
                 LIGHTS,
@@ -123,6 +125,7 @@ impl Pass {
                 INTERSECT,
                 BSDF,
                 MIS,
+                SCATTER,
                 BINDINGS,
                 SCENE,
                 CAMERA,
@@ -187,7 +190,7 @@ pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool) -> String {
 
 /// The pure modules (no bindings), for shader unit tests.
 pub fn pure_modules() -> String {
-    [COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS].join("\n")
+    [COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS, SCATTER].join("\n")
 }
 
 /// The pure modules plus the scene bindings and queries (BVH traversal, lights), for tests

@@ -522,6 +522,17 @@ impl Renderer {
         (self.param_slots / (self.waves.len() as u32 + 1)).max(1)
     }
 
+    /// Renders `iterations` more iterations, in as many submissions as that takes.
+    pub fn render_samples(&mut self, iterations: u32) -> Result<()> {
+        let mut left = iterations;
+        while left > 0 {
+            let n = left.min(self.max_iterations_per_submit());
+            self.render(n)?;
+            left -= n;
+        }
+        Ok(())
+    }
+
     /// Records and runs `iterations` progressive iterations in one submission, and waits for
     /// them to finish.
     pub fn render(&mut self, iterations: u32) -> Result<()> {

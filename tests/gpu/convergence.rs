@@ -46,12 +46,7 @@ pub fn render_chunks(
     let (mut sum, mut sum2) = (vec![[0.0f64; 3]; n], vec![[0.0f64; 3]; n]);
     for chunk in 0..chunks {
         r.restart(1000 + chunk);
-        let mut left = spp;
-        while left > 0 {
-            let k = left.min(r.max_iterations_per_submit());
-            r.render(k).unwrap();
-            left -= k;
-        }
+        r.render_samples(spp).unwrap();
         assert_eq!(
             r.counters().non_finite,
             0,

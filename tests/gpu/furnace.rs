@@ -31,12 +31,7 @@ fn render(
         },
     )
     .unwrap();
-    let mut left = spp;
-    while left > 0 {
-        let n = left.min(r.max_iterations_per_submit());
-        r.render(n).unwrap();
-        left -= n;
-    }
+    r.render_samples(spp).unwrap();
     assert_eq!(r.samples(), spp);
     assert_eq!(r.counters().non_finite, 0, "non-finite samples");
     (r.read_image().unwrap(), r)

@@ -276,3 +276,39 @@ fn a_tiny_emitter_renders_like_the_point_light_it_approximates() {
         );
     }
 }
+
+/// An icosahedron (20 faces) with the smooth normals of a sphere, so shading and geometric
+/// normals differ by up to 37°, on a floor, lit by a large area light and filling the frame
+/// (grazing angles at its silhouette). Light tracing carries importance through Veach's adjoint
+/// correction; without it LT and BPT disagree with PT here.
+#[test]
+fn smooth_normals_on_a_coarse_sphere_agree_in_pt_lt_and_bpt() {
+    let lambert = scenes::material(BsdfKind::Lambert, Vec3::new(0.8, 0.6, 0.4), Vec3::ZERO);
+    let light = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::splat(4.0));
+    let sphere = scenes::icosphere(Vec3::ZERO, 1.0, 0, false);
+    let panel = scenes::quad(
+        Vec3::new(-2.0, 2.0, -2.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 4.0),
+    );
+    let floor = scenes::quad(
+        Vec3::new(-3.0, -1.0, 3.0),
+        Vec3::new(6.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, -6.0),
+    );
+    let grey = scenes::material(BsdfKind::Lambert, Vec3::splat(0.7), Vec3::ZERO);
+    let mut scene = scenes::build(
+        vec![(sphere, lambert), (panel, light), (floor, grey)],
+        vec![],
+        scenes::camera(Vec3::new(0.3, 0.2, 2.6), Vec3::ZERO, 0.9),
+        None,
+    );
+    scenes::smooth_sphere_normals(&mut scene, 0, Vec3::ZERO);
+    // Depth 3: light → sphere → floor → eye scatters a light subpath at a smooth normal.
+    let (size, depth, chunks, spp) = (24, 3, 8, 16);
+    let pt = render_chunks(&scene, Algorithm::Pt, size, depth, chunks, spp);
+    let lt = render_chunks(&scene, Algorithm::Lt, size, depth, chunks, 2 * spp);
+    let bpt = render_chunks(&scene, Algorithm::Bpt, size, depth, chunks, spp);
+    assert_same_image("smooth normals: LT vs PT", &lt, &pt, &|_| true);
+    assert_same_image("smooth normals: BPT vs PT", &bpt, &pt, &|_| true);
+}

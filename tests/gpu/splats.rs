@@ -45,12 +45,7 @@ fn light_trace(
         },
     )
     .unwrap();
-    let mut left = spp;
-    while left > 0 {
-        let n = left.min(r.max_iterations_per_submit());
-        r.render(n).unwrap();
-        left -= n;
-    }
+    r.render_samples(spp).unwrap();
     r
 }
 

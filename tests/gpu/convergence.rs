@@ -22,6 +22,18 @@ pub struct Chunked {
     var_of_mean: Vec<[f64; 3]>,
 }
 
+impl Chunked {
+    /// The per-pixel mean over the chunks.
+    pub fn mean_image(&self) -> &[[f64; 3]] {
+        &self.mean
+    }
+
+    /// The variance of each pixel's mean.
+    pub fn var_of_mean_image(&self) -> &[[f64; 3]] {
+        &self.var_of_mean
+    }
+}
+
 pub fn render_chunks(
     scene: &Scene,
     algorithm: Algorithm,

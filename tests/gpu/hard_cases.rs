@@ -17,7 +17,7 @@ use bidir::scene::{BsdfKind, PunctualLight, Scene};
 use glam::{Mat4, Vec3};
 
 /// An open box lit only by an area light, so its image does not depend on its scale.
-fn area_lit_box() -> Scene {
+pub fn area_lit_box() -> Scene {
     let lambert = |c: Vec3| scenes::material(BsdfKind::Lambert, c, Vec3::ZERO);
     let q = scenes::quad;
     let groups = vec![
@@ -80,6 +80,26 @@ fn area_lit_box() -> Scene {
         scenes::camera(Vec3::new(0.0, 0.0, 3.2), Vec3::ZERO, 0.75),
         None,
     )
+}
+
+/// For each pixel of a `size`² image of `scene`, whether it is clear of the projection of a
+/// sphere at `centre` of `radius` (with a margin of 1.5 pixels).
+pub fn away_from_projection(scene: &Scene, size: u32, centre: Vec3, radius: f32) -> Vec<bool> {
+    let cam = &scene.camera;
+    let v = cam.camera_to_world.inverse().transform_point3(centre);
+    let tan = (0.5 * cam.yfov).tan();
+    let half = 0.5 * size as f32;
+    let (px, py) = (
+        (v.x / (-v.z * tan) + 1.0) * half,
+        (1.0 - v.y / (-v.z * tan)) * half,
+    );
+    let r = radius / (-v.z * tan) * half + 1.5;
+    (0..size * size)
+        .map(|i| {
+            let (x, y) = ((i % size) as f32 + 0.5, (i / size) as f32 + 0.5);
+            (x - px).hypot(y - py) > r
+        })
+        .collect()
 }
 
 /// Scales positions and the camera by `scale` about the origin, then moves everything by
@@ -169,7 +189,7 @@ fn nothing_leaks_through_thin_double_walls() {
 }
 
 /// The twelve triangles of the cube [−h, h]³ with inward-facing fronts.
-fn box_faces(h: f32) -> Vec<[Vec3; 3]> {
+pub fn box_faces(h: f32) -> Vec<[Vec3; 3]> {
     let q = scenes::quad;
     let d = 2.0 * h;
     [
@@ -256,15 +276,7 @@ fn a_tiny_emitter_renders_like_the_point_light_it_approximates() {
     let (size, depth, chunks, spp) = (24, 4, 8, 16);
     // The sphere itself is visible (the point light is not): leave out the pixels around
     // its projection.
-    let cam = &with_point.camera;
-    let v = cam.camera_to_world.inverse().transform_point3(centre);
-    let tan = (0.5 * cam.yfov).tan();
-    let (px, py) = (
-        ((v.x / (-v.z * tan) + 1.0) * 0.5 * size as f32) as i64,
-        ((1.0 - v.y / (-v.z * tan)) * 0.5 * size as f32) as i64,
-    );
-    let n = size as i64;
-    let away = |i: usize| ((i as i64 % n) - px).abs() > 1 || ((i as i64 / n) - py).abs() > 1;
+    let away = away_from_projection(&with_point, size, centre, radius);
     for algo in [Algorithm::Pt, Algorithm::Bpt] {
         let a = render_chunks(&with_sphere, algo, size, depth, chunks, spp);
         let b = render_chunks(&with_point, algo, size, depth, chunks, spp);
@@ -272,7 +284,7 @@ fn a_tiny_emitter_renders_like_the_point_light_it_approximates() {
             &format!("{}: tiny sphere vs point light", algo.name()),
             &a,
             &b,
-            &away,
+            &|i| away[i],
         );
     }
 }

@@ -8,6 +8,7 @@ mod bsdf;
 mod bvh;
 mod chi2;
 mod convergence;
+mod delta_cases;
 mod features;
 mod furnace;
 mod hard_cases;

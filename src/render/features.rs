@@ -29,6 +29,9 @@ pub struct FeatureSet {
     pub bsdfs: u8,
     /// Bit i: LIGHT_CONSTANTS[i] is among the lights with positive power.
     pub lights: u8,
+    /// Some surface reflects or transmits light (a non-black base colour, or a dielectric).
+    /// Without one, no path has a second segment.
+    pub scatters: bool,
 }
 
 /// Which kernels to build: for the scene, or the unspecialised ones.
@@ -66,6 +69,7 @@ impl FeatureSet {
         FeatureSet {
             bsdfs: (1 << BSDF_CONSTANTS.len()) - 1,
             lights: (1 << LIGHT_CONSTANTS.len()) - 1,
+            scatters: true,
         }
     }
 
@@ -83,7 +87,18 @@ impl FeatureSet {
             .filter(|(_, u)| **u)
             .fold(0, |b, (m, _)| b | bsdf_bit(m.kind));
         let lights = lights.lights.iter().fold(0, |b, l| b | light_bit(&l.kind));
-        FeatureSet { bsdfs, lights }
+        let scatters = scene.materials.iter().zip(&used).any(|(m, u)| {
+            *u && (m.base_color.max_element() > 0.0
+                || matches!(
+                    m.kind,
+                    BsdfKind::SmoothDielectric | BsdfKind::ThinDielectric | BsdfKind::Plastic
+                ))
+        });
+        FeatureSet {
+            bsdfs,
+            lights,
+            scatters,
+        }
     }
 
     pub fn for_kernels(kernels: KernelFeatures, scene: &Scene, lights: &LightSet) -> FeatureSet {
@@ -107,6 +122,29 @@ impl FeatureSet {
         ]
         .iter()
         .any(|&k| self.has_bsdf(k))
+    }
+
+    /// Whether a light-tracing splat can land anywhere: t = 1 needs a connectable light vertex,
+    /// an area light's own point or a surface with a non-delta BSDF.
+    pub fn splats_possible(&self) -> bool {
+        let connectable = [
+            BsdfKind::Lambert,
+            BsdfKind::RoughConductor,
+            BsdfKind::Plastic,
+        ]
+        .iter()
+        .any(|&k| self.has_bsdf(k));
+        connectable || self.lights & 1 != 0
+    }
+
+    /// The path depth worth tracing for a `requested` maximum: 1 when nothing scatters
+    /// (only emitters seen directly can contribute), else the request.
+    pub fn max_depth_needed(&self, requested: u32) -> u32 {
+        if self.scatters {
+            requested
+        } else {
+            requested.min(1)
+        }
     }
 
     /// The pipeline-overridable constants for these features.
@@ -176,6 +214,40 @@ mod tests {
                 .constants()
                 .iter()
                 .all(|(_, v)| *v == 1.0)
+        );
+        assert!(f.scatters && f.splats_possible());
+        assert_eq!(f.max_depth_needed(8), 8);
+    }
+
+    #[test]
+    fn black_scenes_need_one_segment_and_mirror_only_scenes_cannot_splat() {
+        let mut scene = default_scene(&LoadOptions::default()).unwrap();
+        for m in &mut scene.materials {
+            if !m.is_emissive() {
+                m.kind = BsdfKind::SmoothConductor;
+            }
+        }
+        let lights = LightSet::build(&scene);
+        let f = FeatureSet::of(&scene, &lights);
+        assert!(
+            f.splats_possible(),
+            "the area light's own points still splat"
+        );
+        for m in &mut scene.materials {
+            m.base_color = glam::Vec3::ZERO;
+        }
+        let f = FeatureSet::of(&scene, &lights);
+        assert!(!f.scatters);
+        assert_eq!(f.max_depth_needed(8), 1);
+        // Mirrors only (bit 1) under a point light (bit 1): no vertex to splat from.
+        let no_area = FeatureSet {
+            bsdfs: 1 << 1,
+            lights: 1 << 1,
+            ..f
+        };
+        assert!(
+            !no_area.splats_possible(),
+            "mirrors under a point light splat nothing"
         );
     }
 }

@@ -152,6 +152,8 @@ pub struct Renderer {
     samples: u32,
     timer: Option<PassTimer>,
     max_dispatch: u32,
+    /// Whether the splat pass can produce anything (FeatureSet::splats_possible).
+    run_splats: bool,
     pub setup: SetupReport,
     _scene: SceneBuffers,
 }
@@ -221,6 +223,19 @@ impl Renderer {
             );
         }
         let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &light_set)?;
+        // Model only what the scene needs: its BSDF and light kinds pick the kernels, and a
+        // scene where nothing scatters needs no path beyond the first segment.
+        let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
+        let mut settings = settings;
+        let needed = features.max_depth_needed(settings.max_depth);
+        if needed < settings.max_depth {
+            log::info!(
+                "{}: nothing scatters light, so paths stop at depth {needed}",
+                scene.name
+            );
+            settings.max_depth = needed;
+        }
+        let run_splats = settings.algorithm.traces_light_subpaths() && features.splats_possible();
 
         let pixels = settings.width as u64 * settings.height as u64;
         let binding_limit = limits
@@ -319,7 +334,6 @@ impl Renderer {
             mapped_at_creation: false,
         });
 
-        let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
         let disk_cache = DiskPipelineCache::open(ctx);
         let config = KernelConfig {
             splat: splat_mode,
@@ -441,6 +455,7 @@ impl Renderer {
             device,
             queue,
             max_dispatch: limits.max_compute_workgroups_per_dimension,
+            run_splats,
             settings,
             pipelines,
             params_buffer,
@@ -620,11 +635,7 @@ impl Renderer {
                 algorithm.traces_eye_subpaths(),
                 w.pixels * depth,
             ),
-            (
-                Pass::SplatLightVertices,
-                algorithm.traces_light_subpaths(),
-                w.lights * depth,
-            ),
+            (Pass::SplatLightVertices, self.run_splats, w.lights * depth),
             (
                 Pass::SumEyeContributions,
                 algorithm.traces_eye_subpaths(),

@@ -39,6 +39,9 @@ pub struct LightSet {
     pub skipped_degenerate: usize,
 }
 
+/// The share of light picks spread uniformly over the lights (the rest go by power).
+pub const UNIFORM_PICK_SHARE: f64 = 0.05;
+
 fn luminance(c: Vec3) -> f32 {
     c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
 }
@@ -109,9 +112,15 @@ impl LightSet {
                 set.background = Some(set.lights.len() - 1);
             }
         }
+        // By power, with a small uniform share, so that a light far dimmer than the others
+        // (a 1e-3 glow beside a 1e5 sun) is still picked often enough to be seen by light
+        // tracing and next-event estimation. Every pdf uses the same pick probability.
         let total: f64 = set.lights.iter().map(|l| l.power as f64).sum();
+        let n = set.lights.len() as f64;
         for l in &mut set.lights {
-            l.pick_probability = (l.power as f64 / total) as f32;
+            let by_power = l.power as f64 / total;
+            l.pick_probability =
+                ((1.0 - UNIFORM_PICK_SHARE) * by_power + UNIFORM_PICK_SHARE / n) as f32;
         }
         set
     }
@@ -142,5 +151,31 @@ impl LightSet {
             *last = 1.0;
         }
         cdf
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::builtin::default_scene;
+    use crate::scene::{LoadOptions, PunctualLight};
+
+    #[test]
+    fn picks_follow_power_but_keep_a_floor_for_dim_lights() {
+        let mut scene = default_scene(&LoadOptions::default()).unwrap();
+        scene.lights.push(PunctualLight::Point {
+            position: Vec3::ZERO,
+            intensity: Vec3::splat(1e5),
+        });
+        let set = LightSet::build(&scene);
+        let n = set.lights.len() as f64;
+        let sum: f64 = set.lights.iter().map(|l| l.pick_probability as f64).sum();
+        assert!((sum - 1.0).abs() < 1e-5, "pick probabilities sum to {sum}");
+        for l in &set.lights {
+            assert!(l.pick_probability as f64 >= UNIFORM_PICK_SHARE / n * 0.999);
+        }
+        let brightest = set.lights.iter().map(|l| l.pick_probability).fold(0.0, f32::max);
+        assert!(brightest > 0.9, "the bright point light should take most picks: {brightest}");
+        assert_eq!(*set.cdf().last().unwrap(), 1.0);
     }
 }

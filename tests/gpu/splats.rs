@@ -1,7 +1,7 @@
 //! The atomic splat buffer: float atomics and 64-bit fixed point give the same image for the
 //! same seed (up to the rounding of each, since float adds arrive in any order), neither
-//! drifts over thousands of iterations, and the fixed-point overflow guard drops and counts
-//! what it cannot hold instead of wrapping.
+//! drifts over thousands of iterations, the fixed-point overflow guard drops and counts what
+//! it cannot hold instead of wrapping, and a 1e5 light and a 1e-3 glow fit in one image.
 
 use crate::harness::ctx;
 use crate::scenes;
@@ -126,5 +126,75 @@ fn fixed_point_overflow_is_counted_not_wrapped() {
     assert!(
         img.iter()
             .all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0))
+    );
+}
+
+/// Extreme dynamic range (issue 6, case 8): a spot light of intensity 1e5 on one floor and
+/// a glowing panel of radiance 1e-3 over another, direct light only. The fixed-point splats
+/// neither overflow on the bright floor nor round away the dim one: they match the float
+/// splats for the same seed in both, and nothing is non-finite.
+#[test]
+fn fixed_point_splats_keep_a_1e5_spot_and_a_1e_3_glow_in_one_image() {
+    use bidir::scene::PunctualLight;
+    let grey = scenes::material(BsdfKind::Lambert, Vec3::splat(0.5), Vec3::ZERO);
+    let glow = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::splat(1e-3));
+    let left = scenes::quad(
+        Vec3::new(-2.0, 0.0, 1.0),
+        Vec3::new(1.8, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, -2.0),
+    );
+    let right = scenes::quad(
+        Vec3::new(0.2, 0.0, 1.0),
+        Vec3::new(1.8, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, -2.0),
+    );
+    // The panel faces down onto the right floor, out of the camera's view.
+    let panel = scenes::quad(
+        Vec3::new(0.3, 1.0, -1.0),
+        Vec3::new(1.6, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 2.0),
+    );
+    let spot = PunctualLight::Spot {
+        position: Vec3::new(-1.1, 1.5, 0.0),
+        direction: Vec3::new(0.0, -1.0, 0.0),
+        intensity: Vec3::splat(1e5),
+        cos_inner: 20f32.to_radians().cos(),
+        cos_outer: 25f32.to_radians().cos(),
+    };
+    let scene = scenes::build(
+        vec![(left, grey.clone()), (right, grey), (panel, glow)],
+        vec![spot],
+        scenes::camera(Vec3::new(0.0, 0.6, 3.0), Vec3::new(0.0, 0.0, 0.0), 1.0),
+        None,
+    );
+    let float = light_trace(&scene, SplatMode::Float, 24, 2, 16, None);
+    let fixed = light_trace(&scene, SplatMode::Fixed, 24, 2, 16, None);
+    for r in [&float, &fixed] {
+        assert_eq!(r.counters().non_finite, 0);
+        assert_eq!(r.counters().splat_overflow, 0);
+    }
+    let (a, b) = (float.read_image().unwrap(), fixed.read_image().unwrap());
+    let (mut bright, mut dim) = (0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(&b) {
+        let (x, y) = (x[0] as f64, y[0] as f64);
+        // Fixed point rounds each splat to 2^-20 ≈ 1e-6; float adds to 24 bits.
+        assert!(
+            (x - y).abs() <= 1e-5 * x + 2e-6,
+            "float {x} against fixed {y}"
+        );
+        if x > 1.0 {
+            bright = bright.max(x);
+        } else if x > 0.0 {
+            dim = dim.max(x);
+        }
+    }
+    eprintln!("brightest pixel {bright:.3e}, dimmest lit region up to {dim:.3e}");
+    assert!(
+        bright > 1e3,
+        "the spot should light its floor brightly: {bright}"
+    );
+    assert!(
+        dim > 1e-5 && dim < 1e-2,
+        "the glow should light its floor dimly: {dim}"
     );
 }

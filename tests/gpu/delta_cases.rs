@@ -310,3 +310,49 @@ fn a_one_degree_spot_light_pt_matches_the_f64_reference_within_its_noise() {
         "PT: {sum} ± {se} against {reference}"
     );
 }
+
+/// Zero-area emissive triangles (collinear and coincident corners) are left out of the
+/// light distribution, counted (the loader warns with that count), and the rest of the
+/// scene renders finite in every algorithm.
+#[test]
+fn degenerate_emissive_triangles_are_left_out() {
+    let mut scene = area_lit_box();
+    let glow = scene.materials.len() as u32;
+    scene.materials.push(scenes::material(
+        BsdfKind::Lambert,
+        Vec3::ZERO,
+        Vec3::splat(50.0),
+    ));
+    let (a, b) = (Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.2, 0.5, 0.0));
+    add_triangles(&mut scene, vec![[a, b, a + 2.0 * (b - a)], [a, a, a]], glow);
+    let lights = bidir::scene::lights::LightSet::build(&scene);
+    assert_eq!(lights.skipped_degenerate, 2);
+    assert!(
+        lights
+            .lights
+            .iter()
+            .all(|l| l.pick_probability > 0.0 && l.pick_probability.is_finite())
+    );
+    for algorithm in [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt] {
+        let mut r = Renderer::new(
+            ctx(),
+            &scene,
+            RenderSettings {
+                width: 16,
+                height: 16,
+                max_depth: 4,
+                algorithm,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        r.render_samples(4).unwrap();
+        assert_eq!(r.counters().non_finite, 0, "{algorithm:?}");
+        let img = r.read_image().unwrap();
+        assert!(img.iter().all(|p| p.iter().all(|v| v.is_finite())));
+        assert!(
+            img.iter().any(|p| p[0] > 0.0),
+            "{algorithm:?}: the box's own light is gone"
+        );
+    }
+}

@@ -174,8 +174,15 @@ mod tests {
         for l in &set.lights {
             assert!(l.pick_probability as f64 >= UNIFORM_PICK_SHARE / n * 0.999);
         }
-        let brightest = set.lights.iter().map(|l| l.pick_probability).fold(0.0, f32::max);
-        assert!(brightest > 0.9, "the bright point light should take most picks: {brightest}");
+        let brightest = set
+            .lights
+            .iter()
+            .map(|l| l.pick_probability)
+            .fold(0.0, f32::max);
+        assert!(
+            brightest > 0.9,
+            "the bright point light should take most picks: {brightest}"
+        );
         assert_eq!(*set.cdf().last().unwrap(), 1.0);
     }
 }

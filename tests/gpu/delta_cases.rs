@@ -30,24 +30,8 @@ fn box_with_glowing_ceiling() -> Scene {
         Vec3::new(2.0, 0.0, 0.0),
         Vec3::new(0.0, 0.0, 2.0),
     );
-    add_triangles(&mut s, quad, ceiling);
+    scenes::add_triangles(&mut s, quad, ceiling);
     s
-}
-
-fn add_triangles(s: &mut Scene, tris: Vec<[Vec3; 3]>, material: u32) {
-    for [a, b, c] in tris {
-        let n = (b - a).cross(c - a).normalize();
-        let i = s.positions.len() as u32;
-        for p in [a, b, c] {
-            s.positions.push(p);
-            s.normals.push(n);
-            s.bounds.grow(p);
-        }
-        s.triangles.push(bidir::scene::Triangle {
-            indices: [i, i + 1, i + 2],
-            material,
-        });
-    }
 }
 
 #[test]
@@ -72,7 +56,7 @@ fn a_point_light_inside_a_glass_sphere_lt_equals_bpt_and_pt_is_black() {
         Vec3::ONE,
         Vec3::ZERO,
     ));
-    add_triangles(&mut scene, scenes::icosphere(centre, 0.3, 3, false), glass);
+    scenes::add_triangles(&mut scene, scenes::icosphere(centre, 0.3, 3, false), glass);
     scene.lights.push(PunctualLight::Point {
         position: centre,
         intensity: Vec3::splat(2.0),
@@ -324,7 +308,7 @@ fn degenerate_emissive_triangles_are_left_out() {
         Vec3::splat(50.0),
     ));
     let (a, b) = (Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.2, 0.5, 0.0));
-    add_triangles(&mut scene, vec![[a, b, a + 2.0 * (b - a)], [a, a, a]], glow);
+    scenes::add_triangles(&mut scene, vec![[a, b, a + 2.0 * (b - a)], [a, a, a]], glow);
     let lights = bidir::scene::lights::LightSet::build(&scene);
     assert_eq!(lights.skipped_degenerate, 2);
     assert!(

@@ -256,18 +256,7 @@ fn a_tiny_emitter_renders_like_the_point_light_it_approximates() {
         Vec3::ZERO,
         Vec3::splat(radiance),
     ));
-    for [a, b, c] in glow {
-        let n = (b - a).cross(c - a).normalize();
-        let i = with_sphere.positions.len() as u32;
-        for p in [a, b, c] {
-            with_sphere.positions.push(p);
-            with_sphere.normals.push(n);
-        }
-        with_sphere.triangles.push(bidir::scene::Triangle {
-            indices: [i, i + 1, i + 2],
-            material: m,
-        });
-    }
+    scenes::add_triangles(&mut with_sphere, glow, m);
     let mut with_point = walls;
     with_point.lights.push(PunctualLight::Point {
         position: centre,

@@ -109,21 +109,26 @@ pub fn build(
     for (tris, m) in groups {
         let mi = s.materials.len() as u32;
         s.materials.push(m);
-        for [a, b, c] in tris {
-            let n = (b - a).cross(c - a).normalize_or_zero();
-            let base = s.positions.len() as u32;
-            for p in [a, b, c] {
-                s.positions.push(p);
-                s.normals.push(n);
-                s.bounds.grow(p);
-            }
-            s.triangles.push(Triangle {
-                indices: [base, base + 1, base + 2],
-                material: mi,
-            });
-        }
+        add_triangles(&mut s, tris, mi);
     }
     s
+}
+
+/// Appends triangles of material `material` with flat normals (zero for degenerate ones).
+pub fn add_triangles(s: &mut Scene, tris: Vec<[Vec3; 3]>, material: u32) {
+    for [a, b, c] in tris {
+        let n = (b - a).cross(c - a).normalize_or_zero();
+        let base = s.positions.len() as u32;
+        for p in [a, b, c] {
+            s.positions.push(p);
+            s.normals.push(n);
+            s.bounds.grow(p);
+        }
+        s.triangles.push(Triangle {
+            indices: [base, base + 1, base + 2],
+            material,
+        });
+    }
 }
 
 /// A quad (two triangles) with corners p, p+u, p+u+v, p+v; front face along u × v.

@@ -88,8 +88,8 @@ struct FrameParams {
     algorithm: u32,          // ALGORITHM_*
     mis_heuristic: u32,      // MIS_BALANCE or MIS_POWER
     image_plane_dist: f32,   // pinhole to image plane, in pixels: height / (2 tan(yfov/2))
-    strategies: u32,         // 1: also accumulate each (s,t) technique separately
-    pad0: u32,
+    strategies: u32,         // techniques accumulated separately (0: none), from strategy_first
+    strategy_first: u32,     // first technique index with a strategy image (strategies.wgsl)
     pad1: u32,
 }
 

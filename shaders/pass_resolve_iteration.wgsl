@@ -20,7 +20,7 @@ fn resolve_iteration(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     let mean = accumulation[pixel].rgb;
     accumulation[pixel] = vec4<f32>(mean + (sample - mean) / n, 1.0);
     if params.strategies != 0u {
-        for (var r = 0u; r < 2u * STRATEGY_TECHNIQUES; r += 1u) {
+        for (var r = 0u; r < 2u * params.strategies; r += 1u) {
             let value = splat_take((1u + r) * pixels + pixel);
             let i = r * pixels + pixel;
             let old = strategy_means[i].rgb;

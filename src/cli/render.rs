@@ -5,6 +5,7 @@ use crate::gpu::GpuContext;
 use crate::gpu::shaders::SplatMode;
 use crate::image::{ImageRgb, RenderMetadata, write_image};
 use crate::render::features::KernelFeatures;
+use crate::render::strategies::StrategyImages;
 use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
 use crate::scene::builtin::default_scene;
 use crate::scene::{LoadOptions, load_gltf};
@@ -156,7 +157,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
             SplatChoice::Float => Some(SplatMode::Float),
             SplatChoice::Fixed => Some(SplatMode::Fixed),
         },
-        strategies: args.strategies.is_some(),
+        strategies: if args.strategies.is_some() {
+            StrategyImages::All
+        } else {
+            StrategyImages::Off
+        },
         kernels: args.features,
     };
     let mut renderer = Renderer::new(&ctx, &scene, settings)?;

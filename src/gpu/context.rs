@@ -5,7 +5,8 @@
 
 use anyhow::{Context, Result, bail};
 
-/// Everything needed to create and run GPU work.
+/// Everything needed to create and run GPU work. Clones share the same device.
+#[derive(Clone)]
 pub struct GpuContext {
     pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,

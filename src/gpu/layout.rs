@@ -59,7 +59,7 @@ pub struct FrameParams {
     pub mis_heuristic: u32,
     pub image_plane_dist: f32,
     pub strategies: u32,
-    pub pad0: u32,
+    pub strategy_first: u32,
     pub pad1: u32,
 }
 
@@ -199,7 +199,7 @@ mod tests {
                     offset_of!(FrameParams, image_plane_dist),
                 ),
                 ("strategies", offset_of!(FrameParams, strategies)),
-                ("pad0", offset_of!(FrameParams, pad0)),
+                ("strategy_first", offset_of!(FrameParams, strategy_first)),
                 ("pad1", offset_of!(FrameParams, pad1)),
             ],
             size_of::<FrameParams>(),

@@ -4,8 +4,11 @@
 //! every (s,t) with MIS.
 
 pub mod camera;
+pub mod counters;
 pub mod features;
+pub mod outputs;
 pub mod renderer;
+pub mod stepping;
 pub mod strategies;
 pub mod timing;
 pub mod waves;

@@ -12,8 +12,11 @@
 //! limit, passes 1–5 run in waves of pixels (and of light subpaths, in proportion).
 
 use super::camera::set_camera;
+use super::counters::COUNTER_SLOTS;
+pub use super::counters::Counters;
 use super::features::{FeatureSet, KernelFeatures};
-use super::strategies::Technique;
+use super::stepping::IterationProgress;
+use super::strategies::StrategyImages;
 use super::timing::PassTimer;
 use super::waves::{Wave, plan_waves};
 use super::{Algorithm, MisHeuristic};
@@ -23,7 +26,6 @@ use crate::gpu::pipeline_cache::DiskPipelineCache;
 use crate::gpu::pipelines::{
     KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, dispatch_size,
 };
-use crate::gpu::readback::{read_buffer, read_buffer_range};
 use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
@@ -48,8 +50,8 @@ pub struct RenderSettings {
     pub light_paths: Option<u32>,
     /// The splat buffer's arithmetic; None = float atomics where the adapter has them.
     pub splat: Option<SplatMode>,
-    /// Also accumulate each (s,t) technique of path lengths 2..5 on its own.
-    pub strategies: bool,
+    /// Which (s,t) techniques are also accumulated on their own (strategy images).
+    pub strategies: StrategyImages,
     /// Kernels specialised to the scene's BSDF and light kinds, or the full ones.
     pub kernels: KernelFeatures,
 }
@@ -66,43 +68,11 @@ impl Default for RenderSettings {
             mis: MisHeuristic::Power,
             light_paths: None,
             splat: None,
-            strategies: false,
+            strategies: StrategyImages::Off,
             kernels: KernelFeatures::Scene,
         }
     }
 }
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Counters {
-    /// Samples and splats that came out NaN or infinite and were discarded.
-    pub non_finite: u64,
-    /// Rays traced (closest-hit and shadow), all passes.
-    pub rays: u64,
-    /// Splats too large for the fixed-point splat buffer, discarded.
-    pub splat_overflow: u64,
-    /// Rays traced by each pass that traces any, counted on the GPU.
-    pub rays_by_pass: [(Pass, u64); 4],
-}
-
-impl Default for Counters {
-    fn default() -> Counters {
-        Counters {
-            non_finite: 0,
-            rays: 0,
-            splat_overflow: 0,
-            rays_by_pass: RAY_COUNTERS.map(|(pass, _)| (pass, 0)),
-        }
-    }
-}
-
-/// The GPU counter slots (COUNTER_* in bindings.wgsl).
-const COUNTER_SLOTS: u64 = 8;
-const RAY_COUNTERS: [(Pass, usize); 4] = [
-    (Pass::TraceLightSubpaths, 4),
-    (Pass::TraceEyeSubpaths, 5),
-    (Pass::ConnectEyeVertices, 6),
-    (Pass::SplatLightVertices, 7),
-];
 
 /// Facts about the setup, for logs and stats.
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -131,26 +101,29 @@ pub struct SceneBindings<'a> {
 }
 
 pub struct Renderer {
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    settings: RenderSettings,
+    pub(super) device: wgpu::Device,
+    pub(super) queue: wgpu::Queue,
+    pub(super) settings: RenderSettings,
     pipelines: PassPipelines,
-    params_buffer: wgpu::Buffer,
-    params_stride: u64,
+    pub(super) params_buffer: wgpu::Buffer,
+    pub(super) params_stride: u64,
     param_slots: u32,
     scene_group: wgpu::BindGroup,
     state_group: wgpu::BindGroup,
-    accumulation: wgpu::Buffer,
-    strategy_means: wgpu::Buffer,
-    counters: wgpu::Buffer,
-    counters_staging: wgpu::Buffer,
+    pub(super) accumulation: wgpu::Buffer,
+    splats: wgpu::Buffer,
+    pub(super) strategy_means: wgpu::Buffer,
+    pub(super) counters: wgpu::Buffer,
+    pub(super) counters_staging: wgpu::Buffer,
     /// GPU counters summed over batches in 64 bits (the GPU's are 32-bit, cleared per batch).
-    counter_totals: Counters,
+    pub(super) counter_totals: Counters,
     /// Each wave's pixels and light subpaths.
-    waves: Vec<Wave>,
+    pub(super) waves: Vec<Wave>,
+    /// How far the iteration being rendered in chunks has got (`step`), if one is.
+    pub(super) progress: Option<IterationProgress>,
     base_params: FrameParams,
-    samples: u32,
-    timer: Option<PassTimer>,
+    pub(super) samples: u32,
+    pub(super) timer: Option<PassTimer>,
     max_dispatch: u32,
     /// Whether the splat pass can produce anything (FeatureSet::splats_possible).
     run_splats: bool,
@@ -272,11 +245,7 @@ impl Renderer {
         }
         let wave_pixels = waves.iter().map(|w| w.pixels as u64).max().unwrap_or(0);
         let wave_lights = waves.iter().map(|w| w.lights as u64).max().unwrap_or(0);
-        let splat_regions = if settings.strategies {
-            1 + 2 * Technique::COUNT as u64
-        } else {
-            1
-        };
+        let splat_regions = 1 + 2 * settings.strategies.techniques().len() as u64;
         let splat_bytes = splat_regions * pixels * splat_mode.entry_bytes();
         let strategy_bytes = (splat_regions - 1) * pixels * 16;
         if splat_bytes.max(strategy_bytes) > binding_limit {
@@ -338,7 +307,7 @@ impl Renderer {
         let config = KernelConfig {
             splat: splat_mode,
             features,
-            strategies: settings.strategies,
+            strategies: settings.strategies != StrategyImages::Off,
         };
         let pipelines = PassPipelines::new(
             &device,
@@ -404,7 +373,9 @@ impl Renderer {
         base_params.light_paths = light_paths as u32;
         base_params.algorithm = settings.algorithm.gpu_code();
         base_params.mis_heuristic = settings.mis.gpu_code();
-        base_params.strategies = settings.strategies as u32;
+        let recorded = settings.strategies.techniques();
+        base_params.strategies = recorded.len() as u32;
+        base_params.strategy_first = recorded.first().map_or(0, |t| t.index());
 
         // Drivers such as lavapipe compile a pipeline at its first dispatch, not at its
         // creation: one empty dispatch of every pass moves that cost here, into the compile
@@ -464,11 +435,13 @@ impl Renderer {
             scene_group,
             state_group,
             accumulation,
+            splats,
             strategy_means,
             counters,
             counters_staging,
             counter_totals: Counters::default(),
             waves,
+            progress: None,
             base_params,
             samples: 0,
             timer,
@@ -479,7 +452,7 @@ impl Renderer {
 
     /// The parameters of `wave` (None: the whole image, for the resolve pass) of the
     /// iteration that brings the sample count to `sample_index`.
-    fn wave_params(&self, wave: Option<Wave>, sample_index: u32) -> FrameParams {
+    pub(super) fn wave_params(&self, wave: Option<Wave>, sample_index: u32) -> FrameParams {
         let mut p = self.base_params;
         p.iteration = sample_index - 1;
         p.sample_index = sample_index;
@@ -517,10 +490,32 @@ impl Renderer {
         self.samples = 0;
         self.settings.seed = seed;
         self.base_params.seed = seed;
+        // A chunked iteration in progress is dropped, with the splats it has made so far.
+        self.progress = None;
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.clear_buffer(&self.accumulation, 0, None);
+        encoder.clear_buffer(&self.splats, 0, None);
         encoder.clear_buffer(&self.strategy_means, 0, None);
         self.queue.submit([encoder.finish()]);
+    }
+
+    /// Moves the camera (same image size) and restarts the accumulation with the same seed.
+    pub fn set_camera(&mut self, camera: &crate::scene::Camera) {
+        set_camera(
+            &mut self.base_params,
+            camera,
+            self.settings.width,
+            self.settings.height,
+        );
+        self.restart(self.settings.seed);
+    }
+
+    /// Switches the MIS heuristic (a parameter of the kernels, not a compile-time choice)
+    /// and restarts the accumulation.
+    pub fn set_mis(&mut self, mis: MisHeuristic) {
+        self.settings.mis = mis;
+        self.base_params.mis_heuristic = mis.gpu_code();
+        self.restart(self.settings.seed);
     }
 
     pub fn settings(&self) -> &RenderSettings {
@@ -551,6 +546,10 @@ impl Renderer {
     /// Records and runs `iterations` progressive iterations in one submission, and waits for
     /// them to finish.
     pub fn render(&mut self, iterations: u32) -> Result<()> {
+        // An iteration begun in chunks (`step`) is finished first.
+        while self.progress.is_some() {
+            self.step(u32::MAX)?;
+        }
         let iterations = iterations.clamp(1, self.max_iterations_per_submit());
         let mut encoder = self
             .device
@@ -581,42 +580,16 @@ impl Renderer {
                 slot += 1;
             }
         }
-        if let Some(timer) = &self.timer {
-            timer.resolve(&mut encoder);
-        }
-        encoder.copy_buffer_to_buffer(
-            &self.counters,
-            0,
-            &self.counters_staging,
-            0,
-            COUNTER_SLOTS * 4,
-        );
-        encoder.clear_buffer(&self.counters, 0, None);
-        self.queue.submit([encoder.finish()]);
-        self.device.poll(wgpu::PollType::wait_indefinitely())?;
-        if let Some(timer) = &mut self.timer {
-            timer.collect(&self.device)?;
-        }
-        let slice = self.counters_staging.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        self.device.poll(wgpu::PollType::wait_indefinitely())?;
-        {
-            let data = slice.get_mapped_range()?;
-            let c: &[u32] = bytemuck::cast_slice(&data);
-            let totals = &mut self.counter_totals;
-            totals.non_finite += c[0] as u64 + c[1] as u64;
-            totals.splat_overflow += c[2] as u64;
-            for (slot, (_, rays)) in RAY_COUNTERS.iter().zip(&mut totals.rays_by_pass) {
-                *rays += c[slot.1] as u64;
-                totals.rays += c[slot.1] as u64;
-            }
-        }
-        self.counters_staging.unmap();
-        Ok(())
+        self.finish_submission(encoder)
     }
 
     /// The per-wave passes the algorithm needs.
-    fn encode_wave(&mut self, encoder: &mut wgpu::CommandEncoder, dynamic_offset: u32, w: Wave) {
+    pub(super) fn encode_wave(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        dynamic_offset: u32,
+        w: Wave,
+    ) {
         let depth = self.settings.max_depth;
         let algorithm = self.settings.algorithm;
         let passes = [
@@ -649,7 +622,7 @@ impl Renderer {
         }
     }
 
-    fn encode_pass(
+    pub(super) fn encode_pass(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         dynamic_offset: u32,
@@ -666,50 +639,5 @@ impl Renderer {
         cpass.set_bind_group(0, &self.scene_group, &[dynamic_offset]);
         cpass.set_bind_group(1, &self.state_group, &[]);
         cpass.dispatch_workgroups(x, y, 1);
-    }
-
-    /// The running mean, RGBA per pixel (A = 1), top row first.
-    pub fn read_image(&self) -> Result<Vec<[f32; 4]>> {
-        let pixels = self.settings.width as u64 * self.settings.height as u64;
-        let bytes = read_buffer(&self.device, &self.queue, &self.accumulation, pixels * 16)?;
-        Ok(bytemuck::cast_slice(&bytes).to_vec())
-    }
-
-    /// The running mean of one technique's weighted or unweighted contribution (rendered
-    /// with `strategies` on), RGBA per pixel.
-    pub fn read_strategy(&self, technique: Technique, unweighted: bool) -> Result<Vec<[f32; 4]>> {
-        if !self.settings.strategies {
-            bail!("the renderer was created without strategy images");
-        }
-        let pixels = self.settings.width as u64 * self.settings.height as u64;
-        let region = 2 * technique.index() as u64 + unweighted as u64;
-        let bytes = read_buffer_range(
-            &self.device,
-            &self.queue,
-            &self.strategy_means,
-            region * pixels * 16,
-            pixels * 16,
-        )?;
-        Ok(bytemuck::cast_slice(&bytes).to_vec())
-    }
-
-    /// Counters summed over everything rendered so far.
-    pub fn counters(&self) -> Counters {
-        self.counter_totals
-    }
-
-    /// Mean GPU milliseconds per iteration of each pass that ran (summed over waves), when
-    /// the adapter has timestamp queries.
-    pub fn pass_times_ms(&self) -> Vec<(&'static str, f64)> {
-        let Some(timer) = &self.timer else {
-            return Vec::new();
-        };
-        let iterations = self.samples.max(1) as f64;
-        timer
-            .totals_ns
-            .iter()
-            .filter(|&&(_, _, count)| count > 0)
-            .map(|&(pass, ns, _)| (pass.entry_point(), ns * 1e-6 / iterations))
-            .collect()
     }
 }

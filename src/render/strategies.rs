@@ -41,6 +41,28 @@ impl Technique {
     }
 }
 
+/// Which techniques a renderer accumulates on their own, besides the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StrategyImages {
+    Off,
+    /// Every technique of path lengths 2..5 (`bidir render --strategies`).
+    All,
+    /// The k + 1 techniques of one path length (the viewer's strategy view): 6 images at
+    /// most, so they fit beside a 512² image where all 18 would not.
+    PathLength(u32),
+}
+
+impl StrategyImages {
+    /// The recorded techniques, in buffer order (contiguous in [`Technique::index`]).
+    pub fn techniques(self) -> Vec<Technique> {
+        match self {
+            StrategyImages::Off => Vec::new(),
+            StrategyImages::All => Technique::all().collect(),
+            StrategyImages::PathLength(k) => Technique::all().filter(|t| t.k() == k).collect(),
+        }
+    }
+}
+
 /// Lays the technique images out as Veach's pyramid: one row per k (k = 2 at the top), the
 /// row's k + 1 images side by side, centred, s increasing to the right. `gap` pixels of black
 /// separate the tiles.
@@ -83,6 +105,24 @@ mod tests {
         }
         assert_eq!(all[0], Technique { s: 0, t: 3 });
         assert_eq!(all[17], Technique { s: 5, t: 1 });
+    }
+
+    #[test]
+    fn one_path_length_records_a_contiguous_index_range() {
+        assert!(StrategyImages::Off.techniques().is_empty());
+        assert_eq!(
+            StrategyImages::All.techniques().len() as u32,
+            Technique::COUNT
+        );
+        for k in Technique::MIN_K..=Technique::MAX_K {
+            let ts = StrategyImages::PathLength(k).techniques();
+            assert_eq!(ts.len() as u32, k + 1);
+            for (i, t) in ts.iter().enumerate() {
+                assert_eq!((t.k(), t.s), (k, i as u32));
+                assert_eq!(t.index(), ts[0].index() + i as u32);
+            }
+        }
+        assert!(StrategyImages::PathLength(9).techniques().is_empty());
     }
 
     #[test]

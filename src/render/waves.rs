@@ -43,9 +43,93 @@ pub fn plan_waves(pixels: u64, lights: u64, per_path_bytes: u64, limit: u64) -> 
         .then_some(waves)
 }
 
+/// The fewest pixels a chunk of `wave` may hold so that it traces at least one light
+/// subpath (its pixels connect only to its own light subpaths): ⌈pixels/lights⌉, in whole
+/// groups of 64.
+pub fn min_chunk_pixels(wave: Wave) -> u32 {
+    if wave.lights == 0 {
+        return 64;
+    }
+    wave.pixels.div_ceil(wave.lights).next_multiple_of(64)
+}
+
+/// The chunk of `wave` that starts `done` pixels in and holds about `max_pixels` pixels
+/// (whole groups of 64, at least `min_pixels`), with the wave's light subpaths in
+/// proportion. A remainder smaller than `min_pixels` joins the chunk before it, so every
+/// chunk of a wave with light subpaths has at least one.
+pub fn chunk_of_wave(wave: Wave, done: u32, max_pixels: u32, min_pixels: u32) -> Wave {
+    let left = wave.pixels - done;
+    let mut n = (max_pixels / 64 * 64).max(min_pixels).min(left);
+    if left - n < min_pixels {
+        n = left;
+    }
+    let share = |p: u32| (wave.lights as u64 * p as u64 / wave.pixels.max(1) as u64) as u32;
+    let (l0, l1) = (share(done), share(done + n));
+    Wave {
+        pixel_offset: wave.pixel_offset + done,
+        pixels: n,
+        light_offset: wave.light_offset + l0,
+        lights: l1 - l0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chunks_cover_the_wave_and_each_traces_a_light_subpath() {
+        for (pixels, lights, max) in [
+            (512 * 512, 512 * 512, 3000),
+            (512 * 512, 1000, 64),
+            (65536, 7, 100),
+            (4096, 1, 64),
+            (1000, 0, 64),
+            (100, 100, u32::MAX),
+        ] {
+            let wave = Wave {
+                pixel_offset: 128,
+                pixels,
+                light_offset: 5,
+                lights,
+            };
+            let min = min_chunk_pixels(wave);
+            let (mut done, mut light) = (0, wave.light_offset);
+            let mut chunks = 0;
+            while done < pixels {
+                let c = chunk_of_wave(wave, done, max, min);
+                assert_eq!(c.pixel_offset, wave.pixel_offset + done);
+                assert_eq!(c.light_offset, light, "light subpaths must be contiguous");
+                assert!(c.pixels > 0);
+                assert!(
+                    lights == 0 || c.lights >= 1,
+                    "{c:?} of {wave:?} has no light subpath"
+                );
+                done += c.pixels;
+                light += c.lights;
+                chunks += 1;
+            }
+            assert_eq!((done, light), (pixels, wave.light_offset + lights));
+            let expected = pixels.div_ceil((max / 64 * 64).max(min));
+            assert!(
+                chunks <= expected,
+                "{chunks} chunks for {pixels} pixels of {max}"
+            );
+        }
+    }
+
+    #[test]
+    fn one_light_subpath_per_pixel_keeps_the_pixel_to_light_pairing() {
+        let wave = Wave {
+            pixel_offset: 0,
+            pixels: 4096,
+            light_offset: 0,
+            lights: 4096,
+        };
+        let c = chunk_of_wave(wave, 640, 1000, min_chunk_pixels(wave));
+        assert_eq!((c.pixel_offset, c.light_offset), (640, 640));
+        assert_eq!((c.pixels, c.lights), (960, 960));
+    }
 
     fn check_cover(waves: &[Wave], pixels: u64, lights: u64) {
         let (mut p, mut l) = (0u64, 0u64);

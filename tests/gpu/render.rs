@@ -57,3 +57,65 @@ fn same_seed_same_image_other_seed_other_image() {
     let mean: f32 = a.iter().map(|p| p[0] + p[1] + p[2]).sum::<f32>() / a.len() as f32;
     assert!(mean > 0.05, "the default scene rendered black: {mean}");
 }
+
+/// The viewer renders iterations in chunks of pixels (`Renderer::step`). With one light
+/// subpath per pixel each pixel meets the same light subpath either way, so chunked and whole
+/// iterations agree bit for bit (fixed-point splats); with fewer light subpaths than pixels
+/// every chunk still gets its share, and the image stays finite and lit.
+#[test]
+fn chunked_iterations_equal_whole_iterations() {
+    let scene = default_scene(&LoadOptions::default()).unwrap();
+    for algorithm in [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt] {
+        let settings = RenderSettings {
+            width: 24,
+            height: 20,
+            max_depth: 5,
+            seed: 3,
+            algorithm,
+            splat: Some(SplatMode::Fixed),
+            ..Default::default()
+        };
+        let mut whole = Renderer::new(ctx(), &scene, settings.clone()).unwrap();
+        whole.render(3).unwrap();
+        let mut chunked = Renderer::new(ctx(), &scene, settings.clone()).unwrap();
+        let mut steps = 0;
+        while chunked.samples() < 3 {
+            let before = chunked.samples();
+            let out = chunked.step(160).unwrap();
+            assert_eq!(out.iteration_done, chunked.samples() == before + 1);
+            steps += 1;
+        }
+        // 480 pixels in chunks of 160 rounded down to whole 64s: 128, 128, 128, 96.
+        assert_eq!(steps, 12, "{algorithm:?}");
+        assert_eq!(
+            whole.read_image().unwrap(),
+            chunked.read_image().unwrap(),
+            "{algorithm:?}: chunked iterations differ from whole ones"
+        );
+
+        // A restart in the middle of an iteration drops its partial splats.
+        chunked.step(160).unwrap();
+        chunked.restart(3);
+        chunked.render(3).unwrap();
+        assert_eq!(whole.read_image().unwrap(), chunked.read_image().unwrap());
+    }
+
+    let mut few_lights = Renderer::new(
+        ctx(),
+        &scene,
+        RenderSettings {
+            width: 24,
+            height: 20,
+            max_depth: 5,
+            light_paths: Some(7),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    while few_lights.samples() < 2 {
+        few_lights.step(64).unwrap();
+    }
+    let img = few_lights.read_image().unwrap();
+    assert!(img.iter().all(|p| p.iter().all(|v| v.is_finite())));
+    assert!(img.iter().map(|p| p[0]).sum::<f32>() > 0.0);
+}

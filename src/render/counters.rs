@@ -1,0 +1,78 @@
+//! The GPU counters (COUNTER_* in bindings.wgsl): non-finite samples, splat overflows and
+//! rays per pass, cleared on the GPU after every submission and summed here in 64 bits; and
+//! the end of every submission, which collects them with the pass times.
+
+use super::renderer::Renderer;
+use crate::gpu::shaders::Pass;
+use anyhow::Result;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Counters {
+    /// Samples and splats that came out NaN or infinite and were discarded.
+    pub non_finite: u64,
+    /// Rays traced (closest-hit and shadow), all passes.
+    pub rays: u64,
+    /// Splats too large for the fixed-point splat buffer, discarded.
+    pub splat_overflow: u64,
+    /// Rays traced by each pass that traces any, counted on the GPU.
+    pub rays_by_pass: [(Pass, u64); 4],
+}
+
+impl Default for Counters {
+    fn default() -> Counters {
+        Counters {
+            non_finite: 0,
+            rays: 0,
+            splat_overflow: 0,
+            rays_by_pass: RAY_COUNTERS.map(|(pass, _)| (pass, 0)),
+        }
+    }
+}
+
+/// The GPU counter slots (COUNTER_* in bindings.wgsl).
+pub(super) const COUNTER_SLOTS: u64 = 8;
+const RAY_COUNTERS: [(Pass, usize); 4] = [
+    (Pass::TraceLightSubpaths, 4),
+    (Pass::TraceEyeSubpaths, 5),
+    (Pass::ConnectEyeVertices, 6),
+    (Pass::SplatLightVertices, 7),
+];
+
+impl Renderer {
+    /// Resolves the timestamps, copies and clears the counters, submits `encoder`, waits for
+    /// it, and adds its pass times and counters to the totals.
+    pub(super) fn finish_submission(&mut self, mut encoder: wgpu::CommandEncoder) -> Result<()> {
+        if let Some(timer) = &self.timer {
+            timer.resolve(&mut encoder);
+        }
+        encoder.copy_buffer_to_buffer(
+            &self.counters,
+            0,
+            &self.counters_staging,
+            0,
+            COUNTER_SLOTS * 4,
+        );
+        encoder.clear_buffer(&self.counters, 0, None);
+        self.queue.submit([encoder.finish()]);
+        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        if let Some(timer) = &mut self.timer {
+            timer.collect(&self.device)?;
+        }
+        let slice = self.counters_staging.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        {
+            let data = slice.get_mapped_range()?;
+            let c: &[u32] = bytemuck::cast_slice(&data);
+            let totals = &mut self.counter_totals;
+            totals.non_finite += c[0] as u64 + c[1] as u64;
+            totals.splat_overflow += c[2] as u64;
+            for (slot, (_, rays)) in RAY_COUNTERS.iter().zip(&mut totals.rays_by_pass) {
+                *rays += c[slot.1] as u64;
+                totals.rays += c[slot.1] as u64;
+            }
+        }
+        self.counters_staging.unmap();
+        Ok(())
+    }
+}

@@ -2,7 +2,8 @@
 //!
 //! Data flow (DESIGN.md): `scene` (CPU: glTF import, BVH, lights) → `gpu` (device, packed
 //! buffers, pipelines) → `render` (the passes of one progressive iteration) → `image` (EXR /
-//! PNG, metrics, merging) → `converge` (speed against error). The front ends (`cli`) depend on the core; the core never depends on them.
+//! PNG, metrics, merging) → `converge` (speed against error). The front ends (`cli`, and
+//! `viewer`, the egui window) depend on the core; the core never depends on them.
 
 pub mod cli;
 pub mod converge;
@@ -10,3 +11,4 @@ pub mod gpu;
 pub mod image;
 pub mod render;
 pub mod scene;
+pub mod viewer;

@@ -1,8 +1,9 @@
-//! The batch front end: `bidir render`, `compare`, `merge` and `converge`.
+//! The command line: `bidir render`, `compare`, `merge`, `converge` and `view`.
 
 mod converge;
 mod render;
 mod strategies;
+mod view;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -31,6 +32,8 @@ pub enum Command {
     Merge(MergeArgs),
     /// Run algorithms for equal wall time and record their error against a reference.
     Converge(converge::ConvergeArgs),
+    /// Open the interactive viewer: progressive rendering, camera, strategy view.
+    View(view::ViewArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -153,6 +156,7 @@ where
         Command::Compare(args) => compare(args),
         Command::Merge(args) => merge(args),
         Command::Converge(args) => converge::run(args),
+        Command::View(args) => view::run(args),
     }
 }
 

@@ -3,6 +3,7 @@
 //! image tools (`compare`, `merge`, `converge`) are in `tools`.
 
 mod tools;
+mod viewer_smoke;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -15,3 +15,4 @@ mod hard_cases;
 mod mis;
 mod render;
 mod splats;
+mod viewer;

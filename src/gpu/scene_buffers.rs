@@ -2,8 +2,9 @@
 //! triangles in BVH order, materials, lights and the light CDF.
 
 use super::layout::{GpuLight, GpuMaterial};
-use crate::scene::bvh::Bvh;
+use crate::scene::bvh::{Bvh, BvhNode};
 use crate::scene::lights::{LightKind, LightSet, scene_sphere};
+use crate::scene::limits::{SizeLimits, SizeNeed, check_scene_size};
 use crate::scene::{BsdfKind, PunctualLight, Scene};
 use anyhow::{Result, bail};
 use wgpu::util::DeviceExt;
@@ -132,6 +133,29 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 }
 
 impl SceneBuffers {
+    /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
+    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 6] {
+        let n = scene.triangles.len() as u64;
+        let lights = (set.lights.len() as u64).max(1);
+        let size = |s: usize| s as u64;
+        [
+            SizeNeed::new(
+                "bvh_nodes",
+                bvh.nodes.len() as u64,
+                size(size_of::<BvhNode>()),
+            ),
+            SizeNeed::new("tri_geometry", n, size(3 * size_of::<[f32; 4]>())),
+            SizeNeed::new("tri_normals", n, size(size_of::<[u32; 4]>())),
+            SizeNeed::new(
+                "materials",
+                scene.materials.len() as u64,
+                size(size_of::<GpuMaterial>()),
+            ),
+            SizeNeed::new("lights", lights, size(size_of::<GpuLight>())),
+            SizeNeed::new("light_cdf", lights + 1, size(size_of::<f32>())),
+        ]
+    }
+
     pub fn upload(
         device: &wgpu::Device,
         scene: &Scene,
@@ -139,6 +163,14 @@ impl SceneBuffers {
         set: &LightSet,
     ) -> Result<SceneBuffers> {
         let n = scene.triangles.len();
+        // Every buffer below must fit the adapter: check from the counts, before the packed
+        // copies are allocated or a buffer is created.
+        let l = device.limits();
+        check_scene_size(
+            &Self::needs(scene, bvh, set),
+            &SizeLimits::gpu(l.max_storage_buffer_binding_size, l.max_buffer_size),
+        )
+        .map_err(|e| anyhow::anyhow!("{}: the scene does not fit the GPU: {e}", scene.name))?;
         let mut bvh_position = vec![0u32; n];
         for (pos, &orig) in bvh.triangle_order.iter().enumerate() {
             bvh_position[orig as usize] = pos as u32;
@@ -176,6 +208,7 @@ impl SceneBuffers {
         let storage = wgpu::BufferUsages::STORAGE;
         let mut bytes = 0u64;
         let mut make = |label: &str, data: &[u8]| -> Result<wgpu::Buffer> {
+            // Checked above from the counts; kept as a guard should the two ever drift apart.
             if data.len() as u64 > limit {
                 bail!(
                     "scene buffer '{label}' needs {} MiB, over this adapter's storage binding limit of {} MiB",

@@ -8,6 +8,7 @@ pub mod bvh;
 mod gltf_data;
 pub mod gltf_import;
 pub mod lights;
+pub mod limits;
 mod ray_triangle;
 
 use glam::{Mat4, Vec3};

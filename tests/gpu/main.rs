@@ -14,4 +14,5 @@ mod furnace;
 mod hard_cases;
 mod mis;
 mod render;
+mod scene_limits;
 mod splats;

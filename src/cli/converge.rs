@@ -68,6 +68,10 @@ pub struct ConvergeArgs {
     /// Which kernels to build when not comparing both.
     #[arg(long, value_enum, default_value_t = KernelFeatures::Scene)]
     pub features: KernelFeatures,
+    /// Let the scene read buffer and image files outside its own folder (absolute paths,
+    /// `..`, symlinks to elsewhere). Refused by default: only for scenes you trust.
+    #[arg(long)]
+    pub allow_outside_paths: bool,
 }
 
 pub fn run(args: ConvergeArgs) -> Result<()> {
@@ -82,7 +86,10 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         let stop = stop.clone();
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let opts = LoadOptions::default();
+    let opts = LoadOptions {
+        allow_outside_paths: args.allow_outside_paths,
+        ..Default::default()
+    };
     let scene = match &args.scene {
         Some(path) => load_gltf(path, &opts)?,
         None => default_scene(&opts)?,

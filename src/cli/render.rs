@@ -71,6 +71,10 @@ pub struct RenderArgs {
     /// A constant environment of this radiance, e.g. 0.5,0.5,0.5.
     #[arg(long, value_parser = super::parse_rgb)]
     pub background: Option<glam::Vec3>,
+    /// Let the scene read buffer and image files outside its own folder (absolute paths,
+    /// `..`, symlinks to elsewhere). Refused by default: only for scenes you trust.
+    #[arg(long)]
+    pub allow_outside_paths: bool,
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -136,6 +140,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let opts = LoadOptions {
         camera: args.camera.clone(),
         background: args.background,
+        allow_outside_paths: args.allow_outside_paths,
     };
     let scene = match &args.scene {
         Some(path) => load_gltf(path, &opts)?,

@@ -2,7 +2,9 @@
 //! files), and range-checked reads of accessor components. Every offset is checked against
 //! the real data before it is read, so a malformed file is an error, never a panic.
 
-use super::gltf_import::{Res, Resolver, SUPPORTED_EXTENSIONS};
+use super::gltf_import::{Res, SUPPORTED_EXTENSIONS};
+use super::gltf_uris::UriSource;
+use super::limits::{SizeLimits, SizeNeed, check_scene_size};
 use gltf::accessor::DataType;
 use gltf::json::validation::Validate;
 
@@ -85,24 +87,39 @@ pub(super) fn buffer_label(b: &gltf::Buffer) -> String {
     }
 }
 
+/// Reads every buffer, after checking that their declared byteLengths together stay under the
+/// loader's cap. Each buffer must hold at least its byteLength (the excess is cut off).
 pub(super) fn load_buffers(
     doc: &gltf::Document,
     blob: Option<Vec<u8>>,
-    resolve: &Resolver,
+    resolve: &dyn UriSource,
 ) -> Res<Vec<Vec<u8>>> {
+    let labels: Vec<String> = doc.buffers().map(|b| buffer_label(&b)).collect();
+    let needs: Vec<SizeNeed> = doc
+        .buffers()
+        .zip(&labels)
+        .map(|(b, what)| SizeNeed::new(what, b.length() as u64, 1))
+        .collect();
+    check_scene_size(&needs, &SizeLimits::declared_buffers())
+        .map_err(|e| format!("declared byteLength: {e}"))?;
     let mut out = Vec::new();
-    for b in doc.buffers() {
-        let what = buffer_label(&b);
+    for (b, what) in doc.buffers().zip(labels) {
         let mut data = match b.source() {
-            gltf::buffer::Source::Bin => blob
-                .clone()
-                .ok_or_else(|| format!("{what} has no uri and the file has no GLB BIN chunk"))?,
+            // Only the declared bytes are copied, however many buffers point at the chunk.
+            gltf::buffer::Source::Bin => match &blob {
+                Some(blob) => blob.get(..b.length()).unwrap_or(blob).to_vec(),
+                None => {
+                    return Err(format!(
+                        "{what} has no uri and the file has no GLB BIN chunk"
+                    ));
+                }
+            },
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
                 decode_data_uri(uri).map_err(|e| format!("{what}: bad data: URI: {e}"))?
             }
-            gltf::buffer::Source::Uri(uri) => {
-                resolve(&percent_decode(uri)).map_err(|e| format!("{what}: {e}"))?
-            }
+            gltf::buffer::Source::Uri(uri) => resolve
+                .buffer(&percent_decode(uri), b.length() as u64)
+                .map_err(|e| format!("{what}: {e}"))?,
         };
         if data.len() < b.length() {
             return Err(format!(

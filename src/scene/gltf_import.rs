@@ -17,6 +17,10 @@ use gltf::json::validation::Checked;
 use gltf::mesh::{Mode, Semantic};
 
 use super::gltf_data::*;
+use super::gltf_uris::{MemorySource, SceneFolder, UriSource, check_image_uris, read_capped};
+use super::limits::{
+    MAX_DECLARED_BUFFER_BYTES, SizeLimits, SizeNeed, check_scene_size, human_bytes,
+};
 use super::{Aabb, BsdfKind, Camera, Material, PunctualLight, Scene, Triangle};
 
 /// Extensions this importer understands (all others are ignored with a warning, or rejected
@@ -44,19 +48,31 @@ pub struct LoadOptions {
     pub camera: Option<String>,
     /// Constant environment radiance, copied to [`Scene::background`].
     pub background: Option<Vec3>,
+    /// Read buffer and image URIs that leave the scene's folder (absolute paths, `..` above
+    /// the folder, symlinks to elsewhere). Off by default: a scene from anywhere may only read
+    /// files beside it.
+    pub allow_outside_paths: bool,
 }
 
 /// Loads .gltf (+ external .bin, data: URIs) or .glb from disk.
 pub fn load_gltf(path: &Path, opts: &LoadOptions) -> anyhow::Result<Scene> {
     let label = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| anyhow!("{label}: cannot read the file: {e}"))?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let resolve = move |uri: &str| -> Result<Vec<u8>, String> {
-        let file = dir.join(uri);
-        std::fs::read(&file).map_err(|e| format!("cannot read '{uri}' ({}): {e}", file.display()))
-    };
+    // The file itself is capped like its buffers: a GLB carries its BIN chunk inside.
+    let cap = MAX_DECLARED_BUFFER_BYTES + (64 << 20);
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() && m.len() > cap => {
+            let (size, cap) = (human_bytes(m.len()), human_bytes(cap));
+            return Err(anyhow!(
+                "{label}: the file is {size}, over the loader's cap of {cap}"
+            ));
+        }
+        _ => {}
+    }
+    let bytes =
+        read_capped(path, cap).map_err(|e| anyhow!("{label}: cannot read the file: {e}"))?;
+    let folder = SceneFolder::of(path, opts.allow_outside_paths);
     let name = scene_name(path).unwrap_or_else(|| label.clone());
-    load_guarded(&label, name, &bytes, &resolve, opts)
+    load_guarded(&label, name, &bytes, &folder, opts)
 }
 
 /// The scene's name for logs, stats and EXR headers: the file stem, or the folder's name when
@@ -84,13 +100,10 @@ pub fn load_gltf_from_memory(
     resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     opts: &LoadOptions,
 ) -> anyhow::Result<Scene> {
-    let resolve =
-        |uri: &str| resolve(uri).ok_or_else(|| format!("external buffer '{uri}' not found"));
-    load_guarded(name, name.to_string(), bytes, &resolve, opts)
+    load_guarded(name, name.to_string(), bytes, &MemorySource(resolve), opts)
 }
 
 pub(super) type Res<T> = Result<T, String>;
-pub(super) type Resolver<'a> = dyn Fn(&str) -> Res<Vec<u8>> + 'a;
 
 thread_local! {
     static QUIET_PANICS: Cell<bool> = const { Cell::new(false) };
@@ -116,7 +129,7 @@ fn load_guarded(
     label: &str,
     name: String,
     bytes: &[u8],
-    resolve: &Resolver,
+    resolve: &dyn UriSource,
     opts: &LoadOptions,
 ) -> anyhow::Result<Scene> {
     install_quiet_panic_hook();
@@ -134,10 +147,11 @@ fn load(
     label: &str,
     name: String,
     bytes: &[u8],
-    resolve: &Resolver,
+    resolve: &dyn UriSource,
     opts: &LoadOptions,
 ) -> Res<Scene> {
     let (doc, blob) = parse_document(label, bytes)?;
+    check_image_uris(&doc, resolve)?;
     let buffers = load_buffers(&doc, blob, resolve)?;
     let camera = Camera {
         name: String::new(),
@@ -308,6 +322,25 @@ impl Importer<'_> {
         self.read_accessor(acc, what, 0, &read_uint)
     }
 
+    /// Checks, from the accessor counts alone, that adding this primitive keeps the scene
+    /// under the loader's memory cap: a small file can instance a large mesh many times.
+    fn check_growth(&self, prim: &gltf::Primitive, positions: &gltf::Accessor) -> Res<()> {
+        let nverts = positions.count() as u64;
+        let nindices = prim.indices().map_or(nverts, |a| a.count() as u64);
+        // Without normals every triangle corner becomes its own vertex.
+        let has_normals = prim.get(&Semantic::Normals).is_some();
+        let new_verts = if has_normals { nverts } else { nindices };
+        let verts = self.s.positions.len() as u64 + new_verts;
+        let tris = self.s.triangles.len() as u64 + nindices / 3;
+        let (tri, vert) = (size_of::<Triangle>() as u64, 2 * size_of::<Vec3>() as u64);
+        let needs = [
+            SizeNeed::new("the scene's triangles", tris, tri),
+            SizeNeed::new("the scene's vertices (position and normal)", verts, vert),
+        ];
+        check_scene_size(&needs, &SizeLimits::cpu())?;
+        Ok(())
+    }
+
     /// Converts every glTF material, in order, so glTF material i is Scene::materials[i].
     fn convert_materials(&mut self) -> Res<()> {
         let mut textures = BTreeMap::new();
@@ -432,6 +465,8 @@ impl Importer<'_> {
             let pos_acc = prim
                 .get(&Semantic::Positions)
                 .ok_or_else(|| format!("{here}: no POSITION attribute"))?;
+            self.check_growth(&prim, &pos_acc)
+                .map_err(|e| format!("{here} (in {node}): {e}"))?;
             let local = self.read_vec3s(&pos_acc, &format!("POSITION of {here}"))?;
             if let Some((v, p)) = local.iter().enumerate().find(|(_, p)| !p.is_finite()) {
                 return Err(format!(

@@ -3,6 +3,9 @@
 use super::*;
 use serde_json::{Value, json};
 
+#[path = "gltf_untrusted_tests.rs"]
+mod untrusted;
+
 const QUAD: [[f32; 3]; 4] = [
     [0.0, 0.0, 0.0],
     [1.0, 0.0, 0.0],
@@ -676,6 +679,7 @@ fn camera_selection() {
     let by_name = |n: &str| LoadOptions {
         camera: Some(n.into()),
         background: Some(Vec3::ONE),
+        ..Default::default()
     };
     let s = load_json_opts("cams.gltf", &doc, &by_name("cam_b")).unwrap();
     assert_eq!(s.camera.name, "cam_b");

@@ -7,6 +7,7 @@ pub mod builtin;
 pub mod bvh;
 mod gltf_data;
 pub mod gltf_import;
+mod gltf_uris;
 pub mod lights;
 pub mod limits;
 mod ray_triangle;

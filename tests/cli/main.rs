@@ -248,3 +248,61 @@ fn no_adapter_explains_how_to_get_one() {
         .unwrap();
     assert_clean_failure(&o, &["no GPU adapter", "mesa-vulkan-drivers"]);
 }
+
+/// A triangle in `dir/scene/tri.gltf` whose buffer is `dir/tri.bin`, outside its folder.
+fn scene_reading_outside_its_folder(dir: &Path) -> &'static str {
+    let bin: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    std::fs::write(dir.join("tri.bin"), bin).unwrap();
+    std::fs::create_dir_all(dir.join("scene")).unwrap();
+    let json = r#"{"asset":{"version":"2.0"},
+        "buffers":[{"uri":"../tri.bin","byteLength":36}],
+        "bufferViews":[{"buffer":0,"byteLength":36}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]}"#;
+    std::fs::write(dir.join("scene/tri.gltf"), json).unwrap();
+    "scene/tri.gltf"
+}
+
+#[test]
+fn scenes_reading_outside_their_folder_need_allow_outside_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = scene_reading_outside_its_folder(d);
+    let tiny = ["--width", "8", "--height", "8", "--background", "1,1,1"];
+    let o = bidir(&[&["render", scene, "--spp", "1"][..], &tiny].concat(), d);
+    let words = ["tri.gltf", "uri '../tri.bin'", "--allow-outside-paths"];
+    assert_clean_failure(&o, &words);
+    let o = bidir(&["converge", scene, "--out", "conv", "--time", "1"], d);
+    assert_clean_failure(&o, &words);
+
+    let allowed = [
+        &["render", scene, "--spp", "1", "--allow-outside-paths"][..],
+        &tiny,
+        &["-o", "out.exr", "--quiet"],
+    ]
+    .concat();
+    let o = bidir(&allowed, d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("out.exr").exists());
+    // converge with the flag loads the scene and goes on to the (missing) reference.
+    let o = bidir(
+        &[
+            "converge",
+            scene,
+            "--out",
+            "conv",
+            "--time",
+            "1",
+            "--reference",
+            "nowhere.exr",
+            "--allow-outside-paths",
+        ],
+        d,
+    );
+    assert_clean_failure(&o, &["nowhere.exr"]);
+    assert!(!stderr(&o).contains("outside"), "{}", stderr(&o));
+}

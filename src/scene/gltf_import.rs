@@ -187,6 +187,14 @@ fn load(
         b.grow(p);
         b
     });
+    // Finite positions can still be too far apart for f32 (found by the fuzzer).
+    let b = imp.s.bounds;
+    if !b.extent().is_finite() {
+        return Err(format!(
+            "the scene is too large for f32: its bounds {} to {} span more than 3.4e38",
+            b.min, b.max
+        ));
+    }
     imp.s.camera = imp.pick_camera(opts.camera.as_deref())?;
     Ok(imp.s)
 }
@@ -322,22 +330,42 @@ impl Importer<'_> {
         self.read_accessor(acc, what, 0, &read_uint)
     }
 
-    /// Checks, from the accessor counts alone, that adding this primitive keeps the scene
-    /// under the loader's memory cap: a small file can instance a large mesh many times.
-    fn check_growth(&self, prim: &gltf::Primitive, positions: &gltf::Accessor) -> Res<()> {
-        let nverts = positions.count() as u64;
-        let nindices = prim.indices().map_or(nverts, |a| a.count() as u64);
-        // Without normals every triangle corner becomes its own vertex.
-        let has_normals = prim.get(&Semantic::Normals).is_some();
-        let new_verts = if has_normals { nverts } else { nindices };
-        let verts = self.s.positions.len() as u64 + new_verts;
-        let tris = self.s.triangles.len() as u64 + nindices / 3;
+    /// Checks, from the accessor counts alone, that all mesh instances together keep the
+    /// scene under the loader's memory cap, before any accessor is read: a small file can
+    /// instance a large mesh many times.
+    fn check_instanced_size(&self, instances: &[u64]) -> Res<()> {
+        let (mut tris, mut verts) = (0u64, 0u64);
+        let mut largest = (0u64, String::new());
+        for mesh in self.doc.meshes() {
+            let k = instances[mesh.index()];
+            let mut mesh_tris = 0u64;
+            for prim in mesh.primitives() {
+                let nverts = prim
+                    .get(&Semantic::Positions)
+                    .map_or(0, |a| a.count() as u64);
+                let nindices = prim.indices().map_or(nverts, |a| a.count() as u64);
+                // Without normals every triangle corner becomes its own vertex.
+                let new_verts = match prim.get(&Semantic::Normals) {
+                    Some(_) => nverts,
+                    None => nindices,
+                };
+                mesh_tris = mesh_tris.saturating_add(nindices / 3);
+                verts = verts.saturating_add(k.saturating_mul(new_verts));
+            }
+            let share = k.saturating_mul(mesh_tris);
+            tris = tris.saturating_add(share);
+            if share > largest.0 {
+                let name = quoted(mesh.name(), "mesh", mesh.index());
+                largest = (share, format!("{name} × {k}"));
+            }
+        }
         let (tri, vert) = (size_of::<Triangle>() as u64, 2 * size_of::<Vec3>() as u64);
         let needs = [
             SizeNeed::new("the scene's triangles", tris, tri),
             SizeNeed::new("the scene's vertices (position and normal)", verts, vert),
         ];
-        check_scene_size(&needs, &SizeLimits::cpu())?;
+        check_scene_size(&needs, &SizeLimits::cpu())
+            .map_err(|e| format!("{e} (largest: {})", largest.1))?;
         Ok(())
     }
 
@@ -400,53 +428,27 @@ impl Importer<'_> {
             Some(s) => s.nodes().map(|n| n.index()).collect(),
             None => (0..nodes.len()).filter(|&i| parents[i] == 0).collect(),
         };
-        enum Step {
-            Enter(usize, Mat4),
-            Exit(usize),
-        }
-        let mut on_path = vec![false; nodes.len()];
-        let mut stack: Vec<Step> = roots
-            .iter()
-            .rev()
-            .map(|&i| Step::Enter(i, Mat4::IDENTITY))
-            .collect();
-        let mut visited = 0usize;
-        while let Some(step) = stack.pop() {
-            let (i, parent) = match step {
-                Step::Exit(i) => {
-                    on_path[i] = false;
-                    continue;
-                }
-                Step::Enter(i, parent) => (i, parent),
-            };
-            let node = &nodes[i];
-            let what = quoted(node.name(), "node", i);
-            if on_path[i] {
-                return Err(format!("{what}: the node hierarchy has a cycle"));
-            }
-            visited += 1;
-            if visited > MAX_NODE_INSTANCES {
-                return Err("the node hierarchy is too large".into());
-            }
-            let world = parent * local_transform(node);
-            if !world.is_finite() {
-                return Err(format!("{what}: the world transform is not finite"));
-            }
+        // First count the mesh instances and check what they add up to; then build.
+        let mut instances = vec![0u64; self.doc.meshes().len()];
+        traverse(&nodes, &roots, &mut |node, _, _| {
             if let Some(mesh) = node.mesh() {
-                self.add_mesh(&mesh, world, &what)?;
+                instances[mesh.index()] += 1;
+            }
+            Ok(())
+        })?;
+        self.check_instanced_size(&instances)?;
+        traverse(&nodes, &roots, &mut |node, world, what| {
+            if let Some(mesh) = node.mesh() {
+                self.add_mesh(&mesh, world, what)?;
             }
             if let Some(light) = node.light() {
-                self.add_light(&light, world, &what)?;
+                self.add_light(&light, world, what)?;
             }
             if let Some(cam) = node.camera() {
-                self.add_camera(&cam, node, world, &what)?;
+                self.add_camera(&cam, node, world, what)?;
             }
-            on_path[i] = true;
-            stack.push(Step::Exit(i));
-            let children: Vec<usize> = node.children().map(|c| c.index()).collect();
-            stack.extend(children.into_iter().rev().map(|c| Step::Enter(c, world)));
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     fn add_mesh(&mut self, mesh: &gltf::Mesh, world: Mat4, node: &str) -> Res<()> {
@@ -465,8 +467,6 @@ impl Importer<'_> {
             let pos_acc = prim
                 .get(&Semantic::Positions)
                 .ok_or_else(|| format!("{here}: no POSITION attribute"))?;
-            self.check_growth(&prim, &pos_acc)
-                .map_err(|e| format!("{here} (in {node}): {e}"))?;
             let local = self.read_vec3s(&pos_acc, &format!("POSITION of {here}"))?;
             if let Some((v, p)) = local.iter().enumerate().find(|(_, p)| !p.is_finite()) {
                 return Err(format!(
@@ -526,10 +526,7 @@ impl Importer<'_> {
             }
             // World normals; None where missing, zero or not finite (fixed from the faces below).
             let nrm: Vec<Option<Vec3>> = match normals {
-                Some(n) => n
-                    .iter()
-                    .map(|&n| (normal_matrix * n).try_normalize())
-                    .collect(),
+                Some(n) => n.iter().map(|&n| unit(normal_matrix * n)).collect(),
                 None => {
                     // Flat normals: one vertex per triangle corner.
                     pos = indices.iter().map(|&i| pos[i as usize]).collect();
@@ -553,9 +550,8 @@ impl Importer<'_> {
                 let indices = t.map(|i| base as u32 + i);
                 self.s.triangles.push(Triangle { indices, material });
             }
-            let fixed = |(n, f): (Option<Vec3>, &Vec3)| {
-                n.unwrap_or_else(|| f.try_normalize().unwrap_or(Vec3::Z))
-            };
+            let fixed =
+                |(n, f): (Option<Vec3>, &Vec3)| n.unwrap_or_else(|| unit(*f).unwrap_or(Vec3::Z));
             self.s
                 .normals
                 .extend(nrm.into_iter().zip(&face_sum).map(fixed));
@@ -692,6 +688,13 @@ impl Importer<'_> {
             let radius = (0.5 * bounds.extent().length()).max(1e-3);
             let distance = radius / (0.5 * AUTO_YFOV).sin();
             let eye = bounds.center() + Vec3::Z * distance;
+            if !eye.is_finite() {
+                return Err(format!(
+                    "the scene (bounds {} to {}) is too large to frame with an automatic \
+                     camera; add a perspective camera",
+                    bounds.min, bounds.max
+                ));
+            }
             return Ok(Camera {
                 name: "auto".into(),
                 camera_to_world: Mat4::from_translation(eye),
@@ -727,6 +730,66 @@ impl Importer<'_> {
             yfov: c.yfov,
         })
     }
+}
+
+/// `v` scaled to unit length, or None when it is zero or not finite. Scaled by its largest
+/// component first: `try_normalize` squares the components, so a vector near 1e-20 (found by
+/// the fuzzer) comes back far from unit length through subnormals, and one near 1e20 as None.
+fn unit(v: Vec3) -> Option<Vec3> {
+    let m = v.abs().max_element();
+    if m > 0.0 && m.is_finite() {
+        (v / m).try_normalize()
+    } else {
+        None
+    }
+}
+
+/// Visits the node trees from `roots` in pre-order with world transforms parent * child,
+/// refusing cycles, non-finite transforms and more than [`MAX_NODE_INSTANCES`] visits.
+fn traverse(
+    nodes: &[gltf::Node],
+    roots: &[usize],
+    visit: &mut dyn FnMut(&gltf::Node, Mat4, &str) -> Res<()>,
+) -> Res<()> {
+    enum Step {
+        Enter(usize, Mat4),
+        Exit(usize),
+    }
+    let mut on_path = vec![false; nodes.len()];
+    let mut stack: Vec<Step> = roots
+        .iter()
+        .rev()
+        .map(|&i| Step::Enter(i, Mat4::IDENTITY))
+        .collect();
+    let mut visited = 0usize;
+    while let Some(step) = stack.pop() {
+        let (i, parent) = match step {
+            Step::Exit(i) => {
+                on_path[i] = false;
+                continue;
+            }
+            Step::Enter(i, parent) => (i, parent),
+        };
+        let node = &nodes[i];
+        let what = quoted(node.name(), "node", i);
+        if on_path[i] {
+            return Err(format!("{what}: the node hierarchy has a cycle"));
+        }
+        visited += 1;
+        if visited > MAX_NODE_INSTANCES {
+            return Err("the node hierarchy is too large".into());
+        }
+        let world = parent * local_transform(node);
+        if !world.is_finite() {
+            return Err(format!("{what}: the world transform is not finite"));
+        }
+        visit(node, world, &what)?;
+        on_path[i] = true;
+        stack.push(Step::Exit(i));
+        let children: Vec<usize> = node.children().map(|c| c.index()).collect();
+        stack.extend(children.into_iter().rev().map(|c| Step::Enter(c, world)));
+    }
+    Ok(())
 }
 
 /// The names of all texture references ("baseColorTexture", "normalTexture", ...) in a

@@ -217,7 +217,68 @@ fn a_scene_over_the_memory_cap_is_refused_from_its_counts() {
     let msg = expect_err(
         "huge.gltf",
         &doc,
-        &["mesh 'floor' primitive 0", "triangles", "cap"],
+        &["triangles", "cap", "largest: mesh 'floor' × 1"],
     );
-    assert!(msg.contains("16.0 GiB") && msg.contains("4.0 GiB"), "{msg}");
+    assert!(msg.contains("16.0 GiB") && msg.contains("1.0 GiB"), "{msg}");
+}
+
+#[test]
+fn many_instances_of_a_mesh_are_counted_before_any_is_built() {
+    // 3000 instances of 2^24 zero-filled indices each: 48 GiB of triangles from a tiny file.
+    // Refused from the counts at once (building them would take minutes first).
+    let mut doc = quad_doc();
+    let n = doc["accessors"].as_array().unwrap().len();
+    doc["accessors"][n - 1]["count"] = json!(3 << 22);
+    doc["accessors"][n - 1]["sparse"] = json!({"count": 0,
+        "indices": {"bufferView": 2, "componentType": 5123}, "values": {"bufferView": 2}});
+    doc["accessors"][n - 1]
+        .as_object_mut()
+        .unwrap()
+        .remove("bufferView");
+    doc["scenes"] = json!([{"nodes": vec![0; 3000]}]);
+    let t = std::time::Instant::now();
+    let msg = expect_err(
+        "copies.gltf",
+        &doc,
+        &["triangles", "largest: mesh 'floor' × 3000"],
+    );
+    assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}: {msg}", t.elapsed());
+}
+
+#[test]
+fn bounds_too_large_for_f32_are_an_error_not_a_nan_camera() {
+    // Found by cargo-fuzz: finite positions 3e38 apart gave an automatic camera at NaN.
+    let (mut bin, _) = quad_bin();
+    let p = bin.vec3(&[[-3e38, 0.0, 0.0], [3e38, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+    let rest = json!({"meshes": [{"primitives": [{"attributes": {"POSITION": p}}]}],
+                      "nodes": [{"mesh": 0}]});
+    expect_err("wide.gltf", &bin.doc(rest), &["too large for f32"]);
+    // Within f32, but too far to put a camera at.
+    let p = bin.vec3(&[[-1e38, -1e38, 0.0], [1e38, 1e38, 0.0], [0.0, 1.0, 0.0]]);
+    let rest = json!({"meshes": [{"primitives": [{"attributes": {"POSITION": p}}]}],
+                      "nodes": [{"mesh": 0}]});
+    expect_err("far.gltf", &bin.doc(rest), &["too large to frame"]);
+}
+
+#[test]
+fn tiny_and_huge_normals_come_out_unit_length() {
+    // Found by the proptest fuzzer: a normal near 1e-20 came out 5% too long (subnormal
+    // squares in try_normalize), and one near 1e20 was dropped for the face normal.
+    let mut bin = Bin::default();
+    let p = bin.vec3(&QUAD[..3]);
+    let n = bin.vec3(&[[1e-20, 0.0, 3e-20], [2e20, 1e20, 0.0], [0.0, 0.0, -1.0]]);
+    let rest = json!({"meshes": [{"primitives": [{"attributes": {"POSITION": p, "NORMAL": n}}]}],
+                      "nodes": [{"mesh": 0}]});
+    let s = load_json("tiny.gltf", &bin.doc(rest)).unwrap();
+    assert!(
+        close(s.normals[0], Vec3::new(1.0, 0.0, 3.0).normalize()),
+        "{}",
+        s.normals[0]
+    );
+    assert!(
+        close(s.normals[1], Vec3::new(2.0, 1.0, 0.0).normalize()),
+        "{}",
+        s.normals[1]
+    );
+    assert!(close(s.normals[2], Vec3::NEG_Z));
 }

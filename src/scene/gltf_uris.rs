@@ -95,11 +95,13 @@ impl UriSource for SceneFolder {
 
 /// Applies the rules to every external image URI of the document (`data:` URIs are fine).
 pub(super) fn check_image_uris(doc: &gltf::Document, src: &dyn UriSource) -> Res<()> {
-    for image in doc.images() {
-        if let gltf::image::Source::Uri { uri, .. } = image.source()
+    // From the JSON: gltf's Image::source() panics on an image with neither uri nor
+    // bufferView (found by the fuzzer), which validation lets through.
+    for (i, image) in doc.as_json().images.iter().enumerate() {
+        if let Some(uri) = &image.uri
             && !uri.starts_with("data:")
         {
-            let what = super::gltf_data::quoted(image.name(), "image", image.index());
+            let what = super::gltf_data::quoted(image.name.as_deref(), "image", i);
             src.check_image(&super::gltf_data::percent_decode(uri))
                 .map_err(|e| format!("{what}: {e}"))?;
         }

@@ -10,9 +10,12 @@
 /// is refused before anything is read.
 pub const MAX_DECLARED_BUFFER_BYTES: u64 = 4 << 30;
 
-/// The most bytes of triangles, positions and normals one loaded [`super::Scene`] may hold
-/// (4 GiB: about 100 M triangles with flat normals). The BVH build needs a few times as much.
-pub const MAX_SCENE_BYTES: u64 = 4 << 30;
+/// The most bytes of triangles, positions and normals one loaded [`super::Scene`] may hold:
+/// 1 GiB, about 38 M triangles of smooth meshes or 12 M with generated flat normals. That is
+/// more than any adapter's storage bindings hold (48 bytes a triangle: 2.8 M on lavapipe's
+/// 128 MiB), and a file that instances a mesh up to it still loads in about 3 s here. The BVH
+/// build needs a few times as much.
+pub const MAX_SCENE_BYTES: u64 = 1 << 30;
 
 /// One array a scene needs: `count` elements of `bytes_each` bytes.
 #[derive(Clone, Copy, Debug)]

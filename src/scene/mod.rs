@@ -5,6 +5,7 @@
 
 pub mod builtin;
 pub mod bvh;
+pub mod fuzz_oracle;
 mod gltf_data;
 pub mod gltf_import;
 mod gltf_uris;

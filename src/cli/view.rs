@@ -41,6 +41,10 @@ pub struct ViewArgs {
     pub camera: Option<String>,
     #[arg(long, value_parser = super::parse_rgb)]
     pub background: Option<glam::Vec3>,
+    /// Let scenes (this one and any opened or dropped later) read buffers and images
+    /// outside their own folder.
+    #[arg(long)]
+    pub allow_outside_paths: bool,
     /// Automation: close after this many frames once the renderer is ready, printing the
     /// frame times and samples/s (the smoke test and the measurements use it).
     #[arg(long)]
@@ -72,6 +76,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
     let load = LoadOptions {
         camera: args.camera.clone(),
         background: args.background,
+        allow_outside_paths: args.allow_outside_paths,
     };
     let scene = match &args.scene {
         Some(path) => load_gltf(path, &load)?,

@@ -5,9 +5,12 @@
 
 pub mod builtin;
 pub mod bvh;
+pub mod fuzz_oracle;
 mod gltf_data;
 pub mod gltf_import;
+mod gltf_uris;
 pub mod lights;
+pub mod limits;
 mod ray_triangle;
 
 use glam::{Mat4, Vec3};

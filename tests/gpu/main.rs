@@ -14,5 +14,6 @@ mod furnace;
 mod hard_cases;
 mod mis;
 mod render;
+mod scene_limits;
 mod splats;
 mod viewer;

@@ -100,6 +100,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
         exit_after_frames: args.exit_after_frames,
         exit_after_seconds: args.exit_after_seconds,
         screenshot: args.screenshot.clone(),
+        failure: Default::default(),
     };
     crate::viewer::run(ctx, scene, args.scene.clone(), settings, options)
 }

@@ -30,6 +30,9 @@ pub struct ViewerOptions {
     /// refreshes a few times a second), to measure throughput.
     pub exit_after_seconds: Option<f64>,
     pub screenshot: Option<PathBuf>,
+    /// Automation: where the window leaves the error that made it close, so the process
+    /// can exit non-zero.
+    pub failure: Arc<Mutex<Option<String>>>,
 }
 
 /// What the display texture last showed, to redraw it only when something changed.
@@ -279,11 +282,8 @@ impl ViewerApp {
         let due = frames.is_some_and(|f| self.ready_frames >= f)
             || seconds
                 .is_some_and(|s| self.ready_frames > 0 && session.elapsed().as_secs_f64() >= s);
-        if session.error.is_some() && session.renderer().is_none() {
-            eprintln!(
-                "bidir view: {}",
-                session.error.as_deref().unwrap_or_default()
-            );
+        if let (Some(e), None) = (&session.error, session.renderer()) {
+            *self.options.failure.lock() = Some(e.clone());
             self.closing = true;
         }
         if due && !self.closing {
@@ -300,7 +300,7 @@ impl ViewerApp {
                     let taken = self.screenshot.lock().take();
                     if let Some(image) = taken {
                         if let Err(e) = super::files::save_screenshot(path, &image) {
-                            eprintln!("bidir view: {e:#}");
+                            *self.options.failure.lock() = Some(format!("{e:#}"));
                         }
                         self.closing = true;
                     }

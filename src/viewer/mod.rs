@@ -60,6 +60,7 @@ pub fn run(
         ..Default::default()
     };
     let ctx = Arc::new(ctx);
+    let failure = options.failure.clone();
     eframe::run_native(
         "bidir",
         native,
@@ -78,5 +79,9 @@ pub fn run(
             )))
         }),
     )
-    .map_err(|e| anyhow!("the viewer window failed: {e}"))
+    .map_err(|e| anyhow!("the viewer window failed: {e}"))?;
+    match failure.lock().take() {
+        Some(e) => Err(anyhow!("{e}")),
+        None => Ok(()),
+    }
 }

@@ -231,7 +231,7 @@ fn progress(app: &ViewerApp, session: &Session, ui: &mut egui::Ui) {
         ui.label("samples/s");
         ui.label(format!("{:.3} M", s.samples_per_second() * 1e-6));
         ui.end_row();
-        ui.label("frame");
+        ui.label("frame interval");
         ui.label(
             app.stats
                 .last_ms()

@@ -180,6 +180,52 @@ fn the_strategy_selector_changes_the_image() {
     );
 }
 
+/// A scene that fails to load leaves the previous one rendering, with the error in the
+/// status bar; a good one replaces it and resets the camera to its own.
+#[test]
+fn a_bad_scene_shows_its_error_and_keeps_the_previous_one() {
+    let mut h = harness(Algorithm::Pt);
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.gltf");
+    std::fs::write(
+        &bad,
+        "{ \"asset\": { \"version\": \"2.0\" }, \"buffers\": [ 7 ] }",
+    )
+    .unwrap();
+    {
+        let app = h.state();
+        let mut s = app.session();
+        bidir::viewer::files::load(app, &mut s, bad);
+    }
+    wait_until(&mut h, "the load finished", |a| {
+        a.session().building().is_none()
+    });
+    {
+        let s = h.state().session();
+        let err = s.error.clone().expect("the load error is kept for the UI");
+        assert!(err.contains("broken.gltf"), "{err}");
+        assert_eq!(s.scene().name, "cornell_spheres");
+        assert!(s.renderer().is_some());
+    }
+    h.get_by_label_contains("broken.gltf");
+    let spp = h.state().session().spp();
+    wait_until(&mut h, "the old scene renders on", |a| {
+        a.session().spp() > spp
+    });
+
+    let good = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/cornell_point_glass/scene.gltf");
+    {
+        let app = h.state();
+        let mut s = app.session();
+        bidir::viewer::files::load(app, &mut s, good);
+    }
+    wait_until(&mut h, "the new scene is ready", |a| {
+        a.is_ready() && a.session().scene().name == "cornell_point_glass"
+    });
+    assert!(h.state().session().error.is_none());
+}
+
 #[test]
 fn ui_snapshot_after_four_samples() {
     let mut h = harness(Algorithm::Pt);

@@ -20,6 +20,7 @@ pub struct Chunked {
     size: u32,
     mean: Vec<[f64; 3]>,
     var_of_mean: Vec<[f64; 3]>,
+    peak: Vec<[f64; 3]>,
 }
 
 impl Chunked {
@@ -31,6 +32,11 @@ impl Chunked {
     /// The variance of each pixel's mean.
     pub fn var_of_mean_image(&self) -> &[[f64; 3]] {
         &self.var_of_mean
+    }
+
+    /// Each pixel's largest value over the chunks (where a rare huge sample shows).
+    pub fn peak_image(&self) -> &[[f64; 3]] {
+        &self.peak
     }
 }
 
@@ -56,6 +62,7 @@ pub fn render_chunks(
     .unwrap();
     let n = (size * size) as usize;
     let (mut sum, mut sum2) = (vec![[0.0f64; 3]; n], vec![[0.0f64; 3]; n]);
+    let mut peak = vec![[f64::NEG_INFINITY; 3]; n];
     for chunk in 0..chunks {
         r.restart(1000 + chunk);
         r.render_samples(spp).unwrap();
@@ -68,6 +75,7 @@ pub fn render_chunks(
             for c in 0..3 {
                 sum[i][c] += p[c] as f64;
                 sum2[i][c] += (p[c] as f64).powi(2);
+                peak[i][c] = peak[i][c].max(p[c] as f64);
             }
         }
     }
@@ -84,6 +92,7 @@ pub fn render_chunks(
         size,
         mean,
         var_of_mean,
+        peak,
     }
 }
 
@@ -262,7 +271,7 @@ fn pt_lt_and_bpt_agree_on_a_diffuse_scene_with_area_point_and_spot_lights() {
 
 /// For each pixel of a `size`² image, whether 4×4 sub-pixel rays see a specular surface
 /// first: (none do, all do).
-fn specular_coverage(scene: &Scene, size: u32) -> Vec<(bool, bool)> {
+pub fn specular_coverage(scene: &Scene, size: u32) -> Vec<(bool, bool)> {
     let tris: Vec<[Vec3; 3]> = (0..scene.triangles.len())
         .map(|i| scene.triangle_positions(i))
         .collect();

@@ -38,6 +38,9 @@ struct BvhNode {
 // Binding 8, the atomic splat buffer, is declared by splat_float.wgsl or splat_fixed.wgsl.
 // Binding 9: the per-technique running means of the strategy images (see strategies.wgsl).
 @group(1) @binding(9) var<storage, read_write> strategy_means: array<vec4<f32>>;
+// Binding 10: per pixel, the compensated mean's block base and residual sum, two vec4
+// (pass_resolve_iteration.wgsl).
+@group(1) @binding(10) var<storage, read_write> accumulation_blocks: array<vec4<f32>>;
 
 // The counters (src/render/renderer.rs Counters reads them in this order).
 const COUNTER_NON_FINITE_SAMPLES: u32 = 0u;   // eye samples discarded as NaN or ∞

@@ -214,7 +214,8 @@ impl Renderer {
         let binding_limit = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        let accumulation_bytes = pixels * 16;
+        // The compensated mean's blocks (two RGBA f32 per pixel) are the largest binding.
+        let accumulation_bytes = pixels * 32;
         if accumulation_bytes > binding_limit || pixels > u32::MAX as u64 {
             bail!(
                 "a {}×{} image needs {} MiB of accumulation, over this adapter's storage binding limit of {} MiB",
@@ -279,7 +280,8 @@ impl Renderer {
         let eye_vertices = storage("eye_vertices", eye_pixels * vertex_bytes);
         let eye_path_lengths = storage("eye_path_lengths", eye_pixels * 4);
         let contributions = storage("contributions", eye_pixels * depth * 16);
-        let accumulation = storage("accumulation", accumulation_bytes);
+        let accumulation = storage("accumulation", pixels * 16);
+        let accumulation_blocks = storage("accumulation_blocks", accumulation_bytes);
         let counters = storage("counters", COUNTER_SLOTS * 4);
         let light_vertices = storage("light_vertices", wave_lights * vertex_bytes);
         let light_path_lengths = storage("light_path_lengths", wave_lights * 4);
@@ -353,6 +355,7 @@ impl Renderer {
                 entry(7, &eye_image),
                 entry(8, &splats),
                 entry(9, &strategy_means),
+                entry(10, &accumulation_blocks),
             ],
         });
 

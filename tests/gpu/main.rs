@@ -12,6 +12,7 @@ mod delta_cases;
 mod features;
 mod furnace;
 mod hard_cases;
+mod hard_cases_numeric;
 mod mis;
 mod render;
 mod scene_limits;

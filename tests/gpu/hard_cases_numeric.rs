@@ -89,9 +89,10 @@ fn a_long_accumulation_ends_within_1e_5_of_the_exact_value() {
 
 /// The 1e5 iterations, at a contrast of 1e-2 (a plain f32 mean drifts by 1.6e-3).
 /// About 9 minutes on lavapipe, where an iteration costs 5 ms whatever the image size; run
-/// with `--ignored`.
+/// with `--ignored`. On lavapipe the process also grows by about 0.6 MB per iteration (the
+/// same on main before the compensated mean), so 1e5 iterations need some 60 GB there.
 #[test]
-#[ignore = "1e5 iterations take about 9 minutes on lavapipe"]
+#[ignore = "1e5 iterations take about 9 minutes and leak about 60 GB on lavapipe"]
 fn a_hundred_thousand_iterations_end_within_1e_5_of_the_exact_value() {
     long_accumulation(100_000, 1e-2);
 }

@@ -13,6 +13,7 @@ mod features;
 mod furnace;
 mod hard_cases;
 mod hard_cases_geometry;
+mod hard_cases_numeric;
 mod mis;
 mod render;
 mod scene_limits;

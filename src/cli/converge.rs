@@ -7,8 +7,7 @@ use crate::gpu::GpuContext;
 use crate::image::{ImageRgb, RenderMetadata, read_exr, write_exr, write_png};
 use crate::render::features::KernelFeatures;
 use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
-use crate::scene::builtin::default_scene;
-use crate::scene::{LoadOptions, Scene, load_gltf};
+use crate::scene::{LoadOptions, Scene};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::fmt::Write;
@@ -90,10 +89,7 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         allow_outside_paths: args.allow_outside_paths,
         ..Default::default()
     };
-    let scene = match &args.scene {
-        Some(path) => load_gltf(path, &opts)?,
-        None => default_scene(&opts)?,
-    };
+    let scene = super::load_scene(args.scene.as_deref(), &opts)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let ctx = GpuContext::new(args.adapter.as_deref())?;

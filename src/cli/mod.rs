@@ -160,6 +160,17 @@ where
     }
 }
 
+/// The scene a command works on: the file given, or the built-in Cornell box.
+pub(crate) fn load_scene(
+    path: Option<&std::path::Path>,
+    opts: &crate::scene::LoadOptions,
+) -> Result<crate::scene::Scene> {
+    match path {
+        Some(path) => crate::scene::load_gltf(path, opts),
+        None => crate::scene::builtin::default_scene(opts),
+    }
+}
+
 /// Parses "R,G,B" into three finite, non-negative floats.
 pub fn parse_rgb(s: &str) -> Result<glam::Vec3, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();

@@ -7,8 +7,7 @@ use crate::image::{ImageRgb, RenderMetadata, write_image};
 use crate::render::features::KernelFeatures;
 use crate::render::strategies::StrategyImages;
 use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
-use crate::scene::builtin::default_scene;
-use crate::scene::{LoadOptions, load_gltf};
+use crate::scene::LoadOptions;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -143,10 +142,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         background: args.background,
         allow_outside_paths: args.allow_outside_paths,
     };
-    let scene = match &args.scene {
-        Some(path) => load_gltf(path, &opts)?,
-        None => default_scene(&opts)?,
-    };
+    let scene = super::load_scene(args.scene.as_deref(), &opts)?;
     let ctx = GpuContext::new(args.adapter.as_deref())?;
     let settings = RenderSettings {
         width: args.width,

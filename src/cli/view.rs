@@ -4,8 +4,7 @@ use crate::gpu::GpuContext;
 use crate::render::features::KernelFeatures;
 use crate::render::strategies::StrategyImages;
 use crate::render::{Algorithm, MisHeuristic, RenderSettings};
-use crate::scene::builtin::default_scene;
-use crate::scene::{LoadOptions, load_gltf};
+use crate::scene::LoadOptions;
 use crate::viewer::ViewerOptions;
 use anyhow::{Result, bail};
 use clap::Args;
@@ -78,10 +77,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
         background: args.background,
         allow_outside_paths: args.allow_outside_paths,
     };
-    let scene = match &args.scene {
-        Some(path) => load_gltf(path, &load)?,
-        None => default_scene(&load)?,
-    };
+    let scene = super::load_scene(args.scene.as_deref(), &load)?;
     let ctx = GpuContext::new(args.adapter.as_deref())?;
     let settings = RenderSettings {
         width: args.width,

@@ -81,33 +81,19 @@ impl Session {
         s
     }
 
-    fn build(&mut self, scene: Arc<Scene>, path: Option<PathBuf>, new_scene: bool) {
+    /// Runs `job` (a renderer build) on a worker thread with the current settings; `poll`
+    /// takes its result.
+    fn spawn_build(
+        &mut self,
+        what: String,
+        new_scene: bool,
+        job: impl FnOnce(&GpuContext, RenderSettings) -> anyhow::Result<Built> + Send + 'static,
+    ) {
         let (tx, rx) = channel();
         let ctx = self.ctx.clone();
-        let mut settings = self.settings.clone();
-        let what = format!(
-            "{} ({})",
-            scene.name,
-            settings.algorithm.name().to_uppercase()
-        );
-        let camera = if new_scene {
-            scene.camera.clone()
-        } else {
-            self.camera.camera()
-        };
-        settings.seed = 0;
+        let settings = self.settings.clone();
         std::thread::spawn(move || {
-            let result = Renderer::new(&ctx, &scene, settings)
-                .map(|mut renderer| {
-                    renderer.set_camera(&camera);
-                    Built {
-                        scene,
-                        path,
-                        renderer,
-                    }
-                })
-                .map_err(|e| format!("{e:#}"));
-            let _ = tx.send(result);
+            let _ = tx.send(job(&ctx, settings).map_err(|e| format!("{e:#}")));
         });
         self.pending = Some(PendingBuild {
             what,
@@ -116,29 +102,40 @@ impl Session {
         });
     }
 
+    /// Builds a renderer for `scene` with the current settings; a new scene starts from its
+    /// own camera, a rebuild keeps the viewer's.
+    fn build(&mut self, scene: Arc<Scene>, path: Option<PathBuf>, new_scene: bool) {
+        let what = format!(
+            "{} ({})",
+            scene.name,
+            self.settings.algorithm.name().to_uppercase()
+        );
+        let camera = if new_scene {
+            scene.camera.clone()
+        } else {
+            self.camera.camera()
+        };
+        self.spawn_build(what, new_scene, move |ctx, settings| {
+            let mut renderer = Renderer::new(ctx, &scene, settings)?;
+            renderer.set_camera(&camera);
+            Ok(Built {
+                scene,
+                path,
+                renderer,
+            })
+        });
+    }
+
     /// Loads a scene file on a worker thread; on success it replaces the current one.
     pub fn load(&mut self, path: PathBuf, opts: LoadOptions) {
-        let (tx, rx) = channel();
-        let ctx = self.ctx.clone();
-        let settings = self.settings.clone();
-        let what = path.display().to_string();
-        std::thread::spawn(move || {
-            let result = (|| -> anyhow::Result<Built> {
-                let scene = Arc::new(load_gltf(&path, &opts)?);
-                let renderer = Renderer::new(&ctx, &scene, settings)?;
-                Ok(Built {
-                    scene,
-                    path: Some(path),
-                    renderer,
-                })
-            })()
-            .map_err(|e| format!("{e:#}"));
-            let _ = tx.send(result);
-        });
-        self.pending = Some(PendingBuild {
-            what,
-            rx,
-            new_scene: true,
+        self.spawn_build(path.display().to_string(), true, move |ctx, settings| {
+            let scene = Arc::new(load_gltf(&path, &opts)?);
+            let renderer = Renderer::new(ctx, &scene, settings)?;
+            Ok(Built {
+                scene,
+                path: Some(path),
+                renderer,
+            })
         });
     }
 

@@ -316,6 +316,21 @@ fn the_display_pass_matches_its_f64_reference() {
     let device = &ctx().device;
     let pass = DisplayPass::new(device);
     let to_byte = |v: f64| (srgb_encode(v) * 255.0) as f32;
+    // Runs the pass over `layout` into a fresh target and reads the texture back.
+    let display = |layout: &Layout, tonemapper: Tonemapper, ev: f32| {
+        let target = DisplayTarget::new(device, layout.size());
+        pass.run(
+            device,
+            &ctx().queue,
+            &image,
+            &strategies,
+            layout,
+            tonemapper,
+            ev,
+            &target,
+        );
+        read_texture(&target)
+    };
     for tonemapper in Tonemapper::ALL {
         for ev in [-2.0f32, 0.0, 1.5] {
             let layout = Layout {
@@ -325,18 +340,7 @@ fn the_display_pass_matches_its_f64_reference() {
                 gap: 0,
                 regions: None,
             };
-            let target = DisplayTarget::new(device, layout.size());
-            pass.run(
-                device,
-                &ctx().queue,
-                &image,
-                &strategies,
-                &layout,
-                tonemapper,
-                ev,
-                &target,
-            );
-            let got = read_texture(&target);
+            let got = display(&layout, tonemapper, ev);
             for (i, p) in got.iter().enumerate() {
                 let c = values[i].map(|v| v as f64 * 2f64.powf(ev as f64));
                 let want = tonemapper.apply([c[0], c[1], c[2]]);
@@ -362,18 +366,7 @@ fn the_display_pass_matches_its_f64_reference() {
             gap: 0,
             regions: None,
         };
-        let target = DisplayTarget::new(device, layout.size());
-        pass.run(
-            device,
-            &ctx().queue,
-            &image,
-            &strategies,
-            &layout,
-            Tonemapper::Clamp,
-            0.0,
-            &target,
-        );
-        read_texture(&target)[(w * h) as usize]
+        display(&layout, Tonemapper::Clamp, 0.0)[(w * h) as usize]
     };
     assert_eq!(bad, [0, 0, 255, 255]);
 
@@ -385,18 +378,7 @@ fn the_display_pass_matches_its_f64_reference() {
         gap: 2,
         regions: Some((1, 2)),
     };
-    let target = DisplayTarget::new(device, layout.size());
-    pass.run(
-        device,
-        &ctx().queue,
-        &image,
-        &strategies,
-        &layout,
-        Tonemapper::Clamp,
-        0.0,
-        &target,
-    );
-    let got = read_texture(&target);
+    let got = display(&layout, Tonemapper::Clamp, 0.0);
     let width = layout.size().0;
     for y in 0..h {
         for x in 0..width {

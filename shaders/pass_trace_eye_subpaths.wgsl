@@ -33,20 +33,17 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
     var count = 0u;
     let base = local * params.max_depth;
     var rays = 0u;
+    // A ray that escapes to the background ends the path with a background vertex. It is
+    // written after the loop, not inside it before the `break`: that store inside the loop
+    // made lavapipe (Mesa 22.3) leak about 2 KB of host memory per escaped ray, 0.56 MB per
+    // iteration at 16² (tests/gpu/memory.rs).
+    var escaped = false;
 
     for (var depth = 1u; depth <= params.max_depth; depth += 1u) {
         let hit = trace_closest(org, dir, F32_MAX);
         rays += 1u;
         if hit.tri == INVALID {
-            if HAS_BACKGROUND && params.background_light != INVALID {
-                eye_vertices[base + count] = PathVertex(
-                    vec4<f32>(dir, bitcast<f32>(INVALID)),
-                    vec4<f32>(beta, mis_state.dvcm),
-                    vec4<f32>(-dir, mis_state.dvc),
-                    vec4<u32>(0u),
-                );
-                count += 1u;
-            }
+            escaped = HAS_BACKGROUND && params.background_light != INVALID;
             break;
         }
         let sp = surface_at(hit);
@@ -84,6 +81,15 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         }
         org = sc.next_origin;
         dir = sc.wi;
+    }
+    if escaped {
+        eye_vertices[base + count] = PathVertex(
+            vec4<f32>(dir, bitcast<f32>(INVALID)),
+            vec4<f32>(beta, mis_state.dvcm),
+            vec4<f32>(-dir, mis_state.dvc),
+            vec4<u32>(0u),
+        );
+        count += 1u;
     }
     eye_path_lengths[local] = count;
     atomicAdd(&counters[COUNTER_RAYS_EYE], rays);

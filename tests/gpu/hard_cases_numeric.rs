@@ -80,19 +80,11 @@ fn mean_and_error(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (mean, (var / n).sqrt())
 }
 
-/// 4000 iterations at a contrast of 1e-3: the plain f32 mean loses its small increments
-/// from about the 2000th iteration on, and has drifted by some 6e-5 at the 4000th.
+/// The 1e5 iterations at a contrast of 1e-2, where a plain f32 running mean drifts
+/// by 1.6e-3 (CPU model, printed). About 80 s on lavapipe. It took 9 minutes and 60 GB before
+/// the eye pass stopped triggering a lavapipe leak for rays that escape to the sky
+/// (tests/gpu/memory.rs).
 #[test]
-fn a_long_accumulation_ends_within_1e_5_of_the_exact_value() {
-    long_accumulation(4000, 1e-3);
-}
-
-/// The 1e5 iterations, at a contrast of 1e-2 (a plain f32 mean drifts by 1.6e-3).
-/// About 9 minutes on lavapipe, where an iteration costs 5 ms whatever the image size; run
-/// with `--ignored`. On lavapipe the process also grows by about 0.6 MB per iteration (the
-/// same on main before the compensated mean), so 1e5 iterations need some 60 GB there.
-#[test]
-#[ignore = "1e5 iterations take about 9 minutes and leak about 60 GB on lavapipe"]
 fn a_hundred_thousand_iterations_end_within_1e_5_of_the_exact_value() {
     long_accumulation(100_000, 1e-2);
 }
@@ -130,8 +122,7 @@ fn long_accumulation(iterations: u32, contrast: f32) {
         eprintln!(
             "long accumulation channel {c}: {mean:.8} ± {se:.1e}, expected {expected:.8}: relative error {error:+.2e}"
         );
-        // Within the noise of the image mean (4 standard errors: 1.4e-6 at 4000 iterations,
-        // 2.5e-6 at 1e5) plus the f32 placement of the stripes (under 1e-8 of the value),
+        // Within the noise of the image mean (4 standard errors: 2.6e-6 at 1e5) plus the f32 placement of the stripes (under 1e-8 of the value),
         // and within the 1e-5.
         assert!(
             (mean - expected).abs() <= 4.0 * se + 1e-7 * expected,

@@ -14,6 +14,7 @@ mod furnace;
 mod hard_cases;
 mod hard_cases_geometry;
 mod hard_cases_numeric;
+mod memory;
 mod mis;
 mod render;
 mod scene_limits;

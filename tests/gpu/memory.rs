@@ -1,0 +1,189 @@
+//! The process does not grow while it renders. Each scenario renders a few iterations to
+//! settle, then 200 more, and measures the resident set in between. A leak per iteration
+//! (a buffer or bind group made per submission, or a driver leak a shader pattern triggers)
+//! shows as megabytes; a flat renderer moves by well under one.
+//!
+//! RSS is a whole-process figure and the other tests of this binary run in parallel threads,
+//! so the measurement runs alone: the test re-runs this binary with only `memory_probe`,
+//! which prints one line per scenario. Linux only (it reads /proc/self/status).
+
+use crate::harness::ctx;
+use crate::scenes;
+use bidir::render::{Algorithm, RenderSettings, Renderer};
+use bidir::scene::{BsdfKind, LoadOptions, Scene};
+use glam::Vec3;
+
+const ITERATIONS: u32 = 200;
+/// Over 200 iterations: the leak this guards against was 0.56 MB per iteration at 16².
+const ALLOWED_GROWTH_MB: f64 = 4.0;
+
+fn resident_mb() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    let kb: f64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("a VmRSS line");
+    kb / 1024.0
+}
+
+/// Emitting stripes before a sky, as in the long-accumulation case: most camera rays escape.
+fn stripes_before_a_sky() -> Scene {
+    let glow = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::splat(1.5));
+    let stripes = (0..16)
+        .flat_map(|i| {
+            let x = -1.0 + i as f32 / 8.0 + 3.0 / 64.0;
+            scenes::quad(
+                Vec3::new(x, -2.0, -1.0),
+                Vec3::new(1.0 / 64.0, 0.0, 0.0),
+                Vec3::new(0.0, 4.0, 0.0),
+            )
+        })
+        .collect();
+    let grey = scenes::material(BsdfKind::Lambert, Vec3::splat(0.5), Vec3::ZERO);
+    let floor = scenes::quad(
+        Vec3::new(-4.0, -1.0, 2.0),
+        Vec3::new(8.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, -8.0),
+    );
+    scenes::build(
+        vec![(stripes, glow), (floor, grey)],
+        vec![],
+        scenes::camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 1.4),
+        Some(Vec3::ONE),
+    )
+}
+
+/// Renders `ITERATIONS` iterations after a settling run and returns the growth in MB.
+fn growth(scene: &Scene, algorithm: Algorithm, depth: u32, stepped: bool) -> f64 {
+    let mut r = Renderer::new(
+        ctx(),
+        scene,
+        RenderSettings {
+            width: 16,
+            height: 16,
+            max_depth: depth,
+            algorithm,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    r.render_samples(8).unwrap();
+    let before = resident_mb();
+    if stepped {
+        let target = r.samples() + ITERATIONS;
+        while r.samples() < target {
+            r.step(100).unwrap();
+        }
+    } else {
+        r.render_samples(ITERATIONS).unwrap();
+    }
+    r.read_image().unwrap();
+    resident_mb() - before
+}
+
+/// The measurement itself, run alone by the tests below; `BIDIR_MEMORY_PROBE=known` picks
+/// the known failure's scenario instead of the regular ones.
+#[test]
+#[ignore = "run alone in its own process by rendering_does_not_grow_the_process"]
+fn memory_probe() {
+    let known = std::env::var("BIDIR_MEMORY_PROBE").is_ok_and(|v| v == "known");
+    let cornell = bidir::scene::builtin::default_scene(&LoadOptions::default()).unwrap();
+    let sky = stripes_before_a_sky();
+    // Warm the allocator and the driver up before the first measurement.
+    growth(&cornell, Algorithm::Bpt, 4, false);
+    // Every triangle emits and nothing scatters, as in tests/gpu/splats.rs.
+    let glow = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::ONE);
+    let outside = scenes::build(
+        vec![(scenes::icosphere(Vec3::ZERO, 1.0, 2, false), glow)],
+        vec![],
+        scenes::camera(Vec3::new(0.1, 0.05, 4.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
+        None,
+    );
+    let known_scenarios = [(
+        "outside a glowing sphere, LT depth 1",
+        &outside,
+        Algorithm::Lt,
+        1,
+        false,
+    )];
+    let scenarios = [
+        ("sky PT depth 1", &sky, Algorithm::Pt, 1, false),
+        ("sky BPT depth 4", &sky, Algorithm::Bpt, 4, false),
+        ("Cornell PT depth 8", &cornell, Algorithm::Pt, 8, false),
+        ("Cornell LT depth 8", &cornell, Algorithm::Lt, 8, false),
+        ("Cornell BPT depth 8", &cornell, Algorithm::Bpt, 8, false),
+        (
+            "Cornell BPT depth 8 in chunks",
+            &cornell,
+            Algorithm::Bpt,
+            8,
+            true,
+        ),
+    ];
+    let list: &[_] = if known { &known_scenarios } else { &scenarios };
+    for &(name, scene, algorithm, depth, stepped) in list {
+        let mb = growth(scene, algorithm, depth, stepped);
+        println!("memory probe: {name}: {mb:+.2} MB");
+    }
+}
+
+/// Runs the probe alone and checks each scenario's growth.
+fn assert_probe_flat(which: &str, scenarios: usize) {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "memory::memory_probe",
+            "--exact",
+            "--ignored",
+            "--nocapture",
+        ])
+        .env("BIDIR_MEMORY_PROBE", which)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "the probe failed: {stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("memory probe: "))
+        .collect();
+    assert_eq!(lines.len(), scenarios, "probe output: {stdout}");
+    for line in lines {
+        eprintln!("{line} over {ITERATIONS} iterations");
+        let (name, mb) = line.rsplit_once(": ").unwrap();
+        let mb: f64 = mb.trim_end_matches(" MB").parse().unwrap();
+        assert!(
+            mb < ALLOWED_GROWTH_MB,
+            "{name}: the process grew by {mb:.2} MB over {ITERATIONS} iterations"
+        );
+    }
+}
+
+/// Sky and Cornell box scenes, PT, LT and BPT, whole iterations and chunks. The sky scene
+/// grew by 0.56 MB per iteration on lavapipe until the eye pass stopped writing the escaped
+/// ray's vertex inside its loop (`pass_trace_eye_subpaths.wgsl`).
+#[test]
+#[cfg(target_os = "linux")]
+fn rendering_does_not_grow_the_process() {
+    assert_probe_flat("regular", 6);
+}
+
+/// KNOWN FAILURE on lavapipe (Mesa 22.3.6), ignored so CI stays green; run it with
+/// `cargo test --release --test gpu -- --ignored known_failure_lavapipe`. Light tracing a
+/// scene whose every triangle emits (a sphere, seen from outside) grows by about 0.46 MB per
+/// iteration at 16². heaptrack puts it in malloc calls inside libvulkan_lvp.so made from
+/// llvmpipe's JIT-compiled code, never freed. It is the splat pass's dispatch: with the light
+/// and resolve passes not dispatched, so that every splat invocation returns at its first
+/// bounds check, the growth stays the same; not dispatching the splat pass, or a compile-time
+/// `return` at its top, removes it. The same dispatch on the Cornell box does not grow, so it
+/// depends on the scene's buffers, not on the work the pass does. Cause not found.
+#[test]
+#[cfg(target_os = "linux")]
+#[ignore = "known failure: a lavapipe leak in the splat pass of emitter-only scenes (issue 6)"]
+fn known_failure_lavapipe_leaks_in_the_splat_pass_of_an_emitter_only_scene() {
+    assert_probe_flat("known", 1);
+}

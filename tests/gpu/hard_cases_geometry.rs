@@ -2,7 +2,9 @@
 //! of case 5), each against an expected result:
 //! - self-intersection (shadow acne): a faceted sphere in a furnace is exactly ρ·L; a sphere
 //!   with smooth normals renders alike in PT, LT and BPT; a floor doubled by a coplanar quad,
-//!   or by one 1e-5 above it, renders like the single floor;
+//!   or by one 1e-5 above it, renders like the single floor; near the origin, a quad closer
+//!   than the ray offset or further than the camera's t error does too, and one in between
+//!   speckles (a known failure, a limit of float32);
 //! - near-singular connections: a light 1e-4 from a wall and a sphere touching the floor give
 //!   BPT no spikes (its largest pixels against PT's chunk spread) and PT's mean;
 //! - a mirror corridor: PT = BPT everywhere, LT = BPT where the camera sees no mirror; and a
@@ -457,4 +459,83 @@ fn a_mirror_reflects_exactly_the_light_of_its_virtual_image() {
             &|i| floor_only[i].0 && reference.mean_image()[i][0] > 0.0,
         );
     }
+}
+
+/// A floor at height `h` (no back wall) under a ceiling light, seen from about 3 units, with
+/// an overlapping quad of the same material at height `extra`.
+fn floor_at(h: f32, extra: Option<f32>) -> Scene {
+    let grey = lambert(Vec3::splat(0.6));
+    let mut floor = scenes::quad(
+        Vec3::new(-2.0, h, 2.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, -4.0),
+    );
+    if let Some(y) = extra {
+        floor.extend(scenes::quad(
+            Vec3::new(-1.3, y, 1.1),
+            Vec3::new(2.5, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, -2.7),
+        ));
+    }
+    scenes::build(
+        vec![
+            (floor, grey),
+            (
+                scenes::quad(
+                    Vec3::new(-0.4, h + 2.2, -0.4),
+                    Vec3::new(0.8, 0.0, 0.0),
+                    Vec3::new(0.0, 0.0, 0.8),
+                ),
+                emitter(Vec3::splat(6.0)),
+            ),
+        ],
+        vec![],
+        scenes::camera(
+            Vec3::new(0.3, h + 1.4, 2.6),
+            Vec3::new(0.0, h + 0.2, -0.5),
+            1.0,
+        ),
+        None,
+    )
+}
+
+/// PT of the floor at `h` with a quad `gap` above it against the single floor, same seeds.
+fn assert_doubled_floor_renders_like_one(h: f32, gap: f32) {
+    let (size, depth, chunks, spp) = (24, 2, 8, 16);
+    let reference = render_chunks(&floor_at(h, None), Algorithm::Pt, size, depth, chunks, spp);
+    let doubled = floor_at(h, Some(h + gap));
+    let img = render_chunks(&doubled, Algorithm::Pt, size, depth, chunks, spp);
+    assert_same_image(
+        &format!("floor at y = {h} with a quad {gap:e} above vs one floor"),
+        &img,
+        &reference,
+        &|_| true,
+    );
+}
+
+/// Where float32 can and cannot tell two nearly coplanar surfaces apart. At y = −0.05 one ulp
+/// is 3.7e-9 and the 16-ulp ray offset 6e-8; the camera's hit distance t ≈ 3 has an ulp of
+/// 2.4e-7. A quad closer than the offset is stepped over by every ray that leaves the floor
+/// (3e-8); one further than the error of t is always found first by the camera (5e-7, 1e-6).
+/// At y = −1 the offset is 1.9e-6, so 1e-6 is under it. All render like the single floor.
+#[test]
+fn nearly_coplanar_floors_render_like_one_outside_the_float32_band() {
+    for (h, gap) in [(-0.05, 3e-8), (-0.05, 5e-7), (-0.05, 1e-6), (-1.0, 1e-6)] {
+        assert_doubled_floor_renders_like_one(h, gap);
+    }
+}
+
+/// KNOWN FAILURE, a limit of float32 (ignored so CI stays green; run it with
+/// `cargo test --release --test gpu -- --ignored known_failure_a_quad`). Between the ray offset
+/// and the error of the camera's hit distance, the camera ray may pick the lower of two
+/// surfaces; the shadow ray then starts between them and the upper one shadows it. A quad
+/// 1e-7 above a floor at y = −0.05 (27 ulps, twice the offset) darkens 193 of 576 pixels
+/// (image mean −1.2e-2 of 0.050); at 3e-7 the mean is still −4.2e-4 (−6.6σ); from 5e-7 on it
+/// is clean. A guard would widen the offset by the incoming ray's t error (a few ulps of t),
+/// which needs that error stored with every path vertex and moves shadow-ray origins further
+/// from contact points; not done.
+#[test]
+#[ignore = "known failure: surfaces closer than the camera ray's t error speckle (issue 6)"]
+fn known_failure_a_quad_1e_7_above_a_floor_near_the_origin_speckles() {
+    assert_doubled_floor_renders_like_one(-0.05, 1e-7);
 }

@@ -1,13 +1,14 @@
 //! `bidir converge`: equal-time convergence of several algorithms against a reference, with
 //! the CSV, the log-log plot (SVG and PNG), the crop strip and a markdown report in one folder.
 
+use super::common::{SceneArgs, TransportArgs};
 use crate::converge::report::{Crop, checkpoints_csv, crop_strip, markdown_table};
 use crate::converge::{AlgorithmRun, Reference, plot, run_algorithm};
 use crate::gpu::GpuContext;
 use crate::image::{ImageRgb, RenderMetadata, read_exr, write_exr, write_png};
 use crate::render::features::KernelFeatures;
-use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
-use crate::scene::{LoadOptions, Scene};
+use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::scene::Scene;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::fmt::Write;
@@ -17,8 +18,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Args, Debug, Clone)]
 pub struct ConvergeArgs {
-    /// A .gltf or .glb scene; the built-in Cornell box when omitted.
-    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The reference EXR. Without one, a long BPT render (--reference-time) is made first.
     #[arg(long)]
     pub reference: Option<PathBuf>,
@@ -43,23 +44,16 @@ pub struct ConvergeArgs {
     pub width: u32,
     #[arg(long, default_value_t = 256)]
     pub height: u32,
-    #[arg(long, default_value_t = 8)]
-    pub max_depth: u32,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
-    #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
-    pub mis: MisHeuristic,
-    /// Light subpaths per iteration (LT, BPT); one per pixel when omitted.
-    #[arg(long)]
-    pub light_paths: Option<u32>,
+    #[command(flatten)]
+    pub transport: TransportArgs,
     /// A square crop X,Y,SIZE for the crop strip (repeatable); three defaults otherwise.
     #[arg(long = "crop", value_parser = Crop::parse)]
     pub crops: Vec<Crop>,
     /// Exposure in stops of the PNGs.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
-    #[arg(long)]
-    pub adapter: Option<String>,
     /// Run each algorithm twice, with kernels specialised to the scene and with the full
     /// ones, side by side (labelled ALGO and ALGO-full).
     #[arg(long)]
@@ -67,10 +61,6 @@ pub struct ConvergeArgs {
     /// Which kernels to build when not comparing both.
     #[arg(long, value_enum, default_value_t = KernelFeatures::Scene)]
     pub features: KernelFeatures,
-    /// Let the scene read buffer and image files outside its own folder (absolute paths,
-    /// `..`, symlinks to elsewhere). Refused by default: only for scenes you trust.
-    #[arg(long)]
-    pub allow_outside_paths: bool,
 }
 
 pub fn run(args: ConvergeArgs) -> Result<()> {
@@ -85,21 +75,17 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         let stop = stop.clone();
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let opts = LoadOptions {
-        allow_outside_paths: args.allow_outside_paths,
-        ..Default::default()
-    };
-    let scene = super::load_scene(args.scene.as_deref(), &opts)?;
+    let scene = args.scene.load()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let ctx = GpuContext::new(args.adapter.as_deref())?;
+    let ctx = GpuContext::new(args.transport.adapter.as_deref())?;
     let settings = RenderSettings {
         width: args.width,
         height: args.height,
-        max_depth: args.max_depth,
+        max_depth: args.transport.max_depth,
         seed: args.seed,
-        mis: args.mis,
-        light_paths: args.light_paths,
+        mis: args.transport.mis,
+        light_paths: args.transport.light_paths,
         ..Default::default()
     };
     let (reference, reference_note) = match &args.reference {
@@ -158,7 +144,7 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
             seed: args.seed,
             algorithm: algorithm.name().into(),
             scene: scene.name.clone(),
-            max_depth: args.max_depth,
+            max_depth: args.transport.max_depth,
             ..Default::default()
         };
         if meta.spp > 0 {
@@ -306,9 +292,9 @@ fn write_outputs(
         ctx.driver_label(),
         args.width,
         args.height,
-        args.max_depth,
+        args.transport.max_depth,
         args.time,
-        args.mis.name()
+        args.transport.mis.name()
     );
     if let Some(m) = &args.mask {
         let _ = writeln!(

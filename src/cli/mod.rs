@@ -1,5 +1,6 @@
 //! The command line: `bidir render`, `compare`, `merge`, `converge` and `view`.
 
+mod common;
 mod converge;
 mod render;
 mod strategies;
@@ -32,7 +33,8 @@ pub enum Command {
     Merge(MergeArgs),
     /// Run algorithms for equal wall time and record their error against a reference.
     Converge(converge::ConvergeArgs),
-    /// Open the interactive viewer: progressive rendering, camera, strategy view.
+    /// Open the interactive viewer: progressive rendering, camera, strategy view. Drop a
+    /// scene onto the window, or use File ▸ Open, to switch.
     View(view::ViewArgs),
 }
 

@@ -1,13 +1,14 @@
 //! `bidir render`: progressive rendering to a sample count or a time budget, with a progress
 //! bar, Ctrl-C that keeps what was accumulated, image outputs and a stats file.
 
+use super::common::{SceneArgs, TransportArgs};
 use crate::gpu::GpuContext;
 use crate::gpu::shaders::SplatMode;
 use crate::image::{ImageRgb, RenderMetadata, write_image};
+use crate::render::MisHeuristic;
 use crate::render::features::KernelFeatures;
 use crate::render::strategies::StrategyImages;
-use crate::render::{Algorithm, MisHeuristic, RenderSettings, Renderer};
-use crate::scene::LoadOptions;
+use crate::render::{Algorithm, RenderSettings, Renderer};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -17,17 +18,13 @@ use std::time::{Duration, Instant};
 
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
-    /// A .gltf or .glb scene; the built-in Cornell box when omitted.
-    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// Light-transport algorithm.
     #[arg(long, value_enum, default_value_t = Algorithm::Bpt)]
     pub algo: Algorithm,
-    /// MIS heuristic for PT and BPT.
-    #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
-    pub mis: MisHeuristic,
-    /// Light subpaths per iteration (LT and BPT); one per pixel when omitted.
-    #[arg(long)]
-    pub light_paths: Option<u32>,
+    #[command(flatten)]
+    pub transport: TransportArgs,
     /// Splat arithmetic: float atomics where the adapter has them, else 64-bit fixed point.
     #[arg(long, value_enum, default_value_t = SplatChoice::Auto)]
     pub splats: SplatChoice,
@@ -45,9 +42,6 @@ pub struct RenderArgs {
     pub width: u32,
     #[arg(long, default_value_t = 512)]
     pub height: u32,
-    /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).
-    #[arg(long, default_value_t = 8)]
-    pub max_depth: u32,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Russian roulette starts after this many path vertices (Mitsuba's rr_depth).
@@ -62,19 +56,6 @@ pub struct RenderArgs {
     /// Write render statistics as JSON.
     #[arg(long)]
     pub stats: Option<PathBuf>,
-    /// Pick the GPU adapter whose name contains this (case-insensitive).
-    #[arg(long)]
-    pub adapter: Option<String>,
-    /// The glTF camera to render (camera or node name); the first one when omitted.
-    #[arg(long)]
-    pub camera: Option<String>,
-    /// A constant environment of this radiance, e.g. 0.5,0.5,0.5.
-    #[arg(long, value_parser = super::parse_rgb)]
-    pub background: Option<glam::Vec3>,
-    /// Let the scene read buffer and image files outside its own folder (absolute paths,
-    /// `..`, symlinks to elsewhere). Refused by default: only for scenes you trust.
-    #[arg(long)]
-    pub allow_outside_paths: bool,
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -137,22 +118,17 @@ pub fn run(args: RenderArgs) -> Result<()> {
         // then Ctrl-C keeps its default behaviour.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let opts = LoadOptions {
-        camera: args.camera.clone(),
-        background: args.background,
-        allow_outside_paths: args.allow_outside_paths,
-    };
-    let scene = super::load_scene(args.scene.as_deref(), &opts)?;
-    let ctx = GpuContext::new(args.adapter.as_deref())?;
+    let scene = args.scene.load()?;
+    let ctx = GpuContext::new(args.transport.adapter.as_deref())?;
     let settings = RenderSettings {
         width: args.width,
         height: args.height,
-        max_depth: args.max_depth,
+        max_depth: args.transport.max_depth,
         seed: args.seed,
         algorithm: args.algo,
         rr_depth: args.rr_depth,
-        mis: args.mis,
-        light_paths: args.light_paths,
+        mis: args.transport.mis,
+        light_paths: args.transport.light_paths,
         splat: match args.splats {
             SplatChoice::Auto => None,
             SplatChoice::Float => Some(SplatMode::Float),
@@ -232,7 +208,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         seed: args.seed,
         algorithm: args.algo.name().to_string(),
         scene: scene.name.clone(),
-        max_depth: args.max_depth,
+        max_depth: args.transport.max_depth,
         ..Default::default()
     };
     for out in &args.outputs {
@@ -257,7 +233,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         let stats = Stats {
             scene: &scene.name,
             algo: args.algo,
-            mis: args.mis,
+            mis: args.transport.mis,
             spp,
             seconds,
             samples_per_second,
@@ -272,7 +248,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             splat_overflows: counters.splat_overflow,
             width: args.width,
             height: args.height,
-            max_depth: args.max_depth,
+            max_depth: args.transport.max_depth,
             seed: args.seed,
             adapter: ctx.adapter_label(),
             driver: ctx.driver_label(),

@@ -1,0 +1,56 @@
+//! The flags that `render`, `converge` and `view` share: which scene to load and how, and the
+//! light-transport settings each passes to the renderer. Flattened into each command's
+//! arguments, so a flag means the same thing, with the same help, everywhere.
+
+use crate::render::MisHeuristic;
+use crate::scene::{LoadOptions, Scene};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// A .gltf or .glb scene; the built-in Cornell box when omitted.
+    pub scene: Option<PathBuf>,
+    /// The glTF camera to render (camera or node name); the first one when omitted.
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// A constant environment of this radiance, e.g. 0.5,0.5,0.5.
+    #[arg(long, value_parser = super::parse_rgb)]
+    pub background: Option<glam::Vec3>,
+    /// Let the scene read buffer and image files outside its own folder (absolute paths,
+    /// `..`, symlinks to elsewhere). Refused by default: only for scenes you trust.
+    #[arg(long)]
+    pub allow_outside_paths: bool,
+}
+
+impl SceneArgs {
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            camera: self.camera.clone(),
+            background: self.background,
+            allow_outside_paths: self.allow_outside_paths,
+        }
+    }
+
+    /// The scene file given, or the built-in Cornell box.
+    pub fn load(&self) -> Result<Scene> {
+        super::load_scene(self.scene.as_deref(), &self.load_options())
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct TransportArgs {
+    /// MIS heuristic for PT and BPT.
+    #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
+    pub mis: MisHeuristic,
+    /// Light subpaths per iteration (LT and BPT); one per pixel when omitted.
+    #[arg(long)]
+    pub light_paths: Option<u32>,
+    /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    /// Pick the GPU adapter whose name contains this (case-insensitive).
+    #[arg(long)]
+    pub adapter: Option<String>,
+}

@@ -3,7 +3,9 @@
 //! The file is untrusted input: every accessor and buffer view is checked against the real
 //! buffer lengths before a byte is read, indices are range-checked, and a panic anywhere in the
 //! parser is turned into an error. Every error message starts with the file's name.
-//! Materials map onto [`BsdfKind`] as DESIGN.md ("Materials") describes.
+//! Materials map onto [`BsdfKind`] as DESIGN.md ("Materials") describes. The importer's
+//! accessor reading, materials and cameras live in `gltf_accessors.rs`, `gltf_materials.rs`
+//! and `gltf_cameras.rs`, child modules of this one.
 
 use std::cell::Cell;
 use std::collections::BTreeMap;
@@ -199,14 +201,6 @@ fn load(
     Ok(imp.s)
 }
 
-struct CameraCandidate {
-    camera_name: Option<String>,
-    node_name: Option<String>,
-    label: String,
-    world: Mat4,
-    yfov: f32,
-}
-
 struct Importer<'a> {
     label: &'a str,
     doc: &'a gltf::Document,
@@ -214,122 +208,11 @@ struct Importer<'a> {
     /// The scene being filled (camera and bounds are set last).
     s: Scene,
     default_material: Option<u32>,
-    cameras: Vec<CameraCandidate>,
+    cameras: Vec<cameras::CameraCandidate>,
     range_warned: bool,
 }
 
 impl Importer<'_> {
-    /// The bytes of a buffer view, checked against its buffer.
-    fn view_bytes(&self, view: &gltf::buffer::View) -> Res<&[u8]> {
-        let buf = &self.buffers[view.buffer().index()];
-        check_range(view.offset(), 0, view.length(), 1, buf.len()).map_err(|e| {
-            format!(
-                "bufferView {} (buffer {}): {e}",
-                view.index(),
-                view.buffer().index()
-            )
-        })?;
-        Ok(&buf[view.offset()..view.offset() + view.length()])
-    }
-
-    /// Reads all elements of an accessor (dense part, then sparse substitutions), after checking
-    /// every byte range. `decode` gets exactly `accessor.size()` bytes.
-    fn read_accessor<T: Copy>(
-        &self,
-        acc: &gltf::Accessor,
-        what: &str,
-        zero: T,
-        decode: &dyn Fn(&[u8]) -> T,
-    ) -> Res<Vec<T>> {
-        let ctx = format!("accessor {} ({what})", acc.index());
-        let elem = acc.size();
-        let count = acc.count();
-        let mut out = match acc.view() {
-            None if count > MAX_ZERO_ACCESSOR => {
-                return Err(format!("{ctx}: {count} elements without a bufferView"));
-            }
-            None => vec![zero; count],
-            Some(view) => {
-                let data = self.view_bytes(&view).map_err(|e| format!("{ctx}: {e}"))?;
-                let stride = view.stride().unwrap_or(elem);
-                if stride < elem {
-                    return Err(format!(
-                        "{ctx}: byteStride {stride} is smaller than the element size {elem}"
-                    ));
-                }
-                let off = acc.offset();
-                check_range(off, stride, elem, count, data.len())
-                    .map_err(|e| format!("{ctx}: bufferView {}: {e}", view.index()))?;
-                (0..count)
-                    .map(|i| decode(&data[off + i * stride..off + i * stride + elem]))
-                    .collect()
-            }
-        };
-        if let Some(sparse) = &self.doc.as_json().accessors[acc.index()].sparse {
-            let n = sparse.count.0 as usize;
-            let isize = match sparse.indices.component_type {
-                Checked::Valid(t) => component_size(t.0),
-                Checked::Invalid => return Err(format!("{ctx}: invalid sparse index type")),
-            };
-            let view = |i: usize| {
-                self.doc
-                    .views()
-                    .nth(i)
-                    .ok_or_else(|| format!("{ctx}: sparse bufferView {i} does not exist"))
-            };
-            let idata = self.view_bytes(&view(sparse.indices.buffer_view.value())?)?;
-            let vdata = self.view_bytes(&view(sparse.values.buffer_view.value())?)?;
-            let (ioff, voff) = (
-                sparse.indices.byte_offset.0 as usize,
-                sparse.values.byte_offset.0 as usize,
-            );
-            check_range(ioff, isize, isize, n, idata.len())
-                .and_then(|_| check_range(voff, elem, elem, n, vdata.len()))
-                .map_err(|e| format!("{ctx}: sparse data: {e}"))?;
-            for k in 0..n {
-                let i = read_uint(&idata[ioff + k * isize..ioff + (k + 1) * isize]) as usize;
-                let slot = out.get_mut(i).ok_or_else(|| {
-                    format!("{ctx}: sparse index {i} out of range ({count} elements)")
-                })?;
-                *slot = decode(&vdata[voff + k * elem..voff + (k + 1) * elem]);
-            }
-        }
-        Ok(out)
-    }
-
-    fn read_vec3s(&self, acc: &gltf::Accessor, what: &str) -> Res<Vec<Vec3>> {
-        if acc.dimensions() != Dimensions::Vec3 {
-            return Err(format!(
-                "accessor {} ({what}): type {:?}, expected VEC3",
-                acc.index(),
-                acc.dimensions()
-            ));
-        }
-        let (dt, norm) = (acc.data_type(), acc.normalized());
-        let cs = component_size(dt);
-        self.read_accessor(acc, what, Vec3::ZERO, &|b| {
-            Vec3::new(
-                read_float(&b[..cs], dt, norm),
-                read_float(&b[cs..2 * cs], dt, norm),
-                read_float(&b[2 * cs..], dt, norm),
-            )
-        })
-    }
-
-    fn read_indices(&self, acc: &gltf::Accessor, what: &str) -> Res<Vec<u32>> {
-        let dt = acc.data_type();
-        if acc.dimensions() != Dimensions::Scalar
-            || !matches!(dt, DataType::U8 | DataType::U16 | DataType::U32)
-        {
-            return Err(format!(
-                "accessor {} ({what}): indices must be unsigned scalars, found {:?} {dt:?}",
-                acc.index(),
-                acc.dimensions()
-            ));
-        }
-        self.read_accessor(acc, what, 0, &read_uint)
-    }
-
     /// Checks, from the accessor counts alone, that all mesh instances together keep the
     /// scene under the loader's memory cap, before any accessor is read: a small file can
     /// instance a large mesh many times.
@@ -367,44 +250,6 @@ impl Importer<'_> {
         check_scene_size(&needs, &SizeLimits::cpu())
             .map_err(|e| format!("{e} (largest: {})", largest.1))?;
         Ok(())
-    }
-
-    /// Converts every glTF material, in order, so glTF material i is Scene::materials[i].
-    fn convert_materials(&mut self) -> Res<()> {
-        let mut textures = BTreeMap::new();
-        for m in self.doc.materials() {
-            let what = quoted(m.name(), "material", m.index().unwrap_or(0));
-            let json = &self.doc.as_json().materials[m.index().unwrap_or(0)];
-            for kind in texture_keys(&serde_json::to_value(json).unwrap_or_default()) {
-                textures.entry(kind).or_insert_with(|| what.clone());
-            }
-            let material = convert_material(&m, &what, self.label)?;
-            self.s.materials.push(material);
-        }
-        for (kind, material) in textures {
-            log::warn!(
-                "{}: {kind} (first used by {material}) is ignored: textures are not supported yet",
-                self.label
-            );
-        }
-        Ok(())
-    }
-
-    /// The glTF default material (metallic 1, roughness 1, white), added once when first used.
-    fn default_material(&mut self) -> u32 {
-        *self.default_material.get_or_insert_with(|| {
-            self.s.materials.push(Material {
-                name: "glTF default".into(),
-                kind: BsdfKind::RoughConductor,
-                base_color: Vec3::ONE,
-                roughness: 1.0,
-                ior: 1.5,
-                specular: 1.0,
-                emission: Vec3::ZERO,
-                double_sided: false,
-            });
-            self.s.materials.len() as u32 - 1
-        })
     }
 
     /// Walks the scene's node trees (pre-order) with world transforms parent * child.
@@ -627,109 +472,6 @@ impl Importer<'_> {
         });
         Ok(())
     }
-
-    fn add_camera(
-        &mut self,
-        cam: &gltf::Camera,
-        node: &gltf::Node,
-        world: Mat4,
-        what: &str,
-    ) -> Res<()> {
-        let label = quoted(cam.name(), "camera", cam.index());
-        match cam.projection() {
-            gltf::camera::Projection::Orthographic(_) => {
-                log::warn!("{}: {label} on {what} is orthographic; skipped", self.label);
-            }
-            gltf::camera::Projection::Perspective(p) => {
-                let yfov = p.yfov();
-                if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-                    return Err(format!("{label} on {what}: yfov {yfov} must be in (0, pi)"));
-                }
-                self.cameras.push(CameraCandidate {
-                    camera_name: cam.name().map(str::to_string),
-                    node_name: node.name().map(str::to_string),
-                    label: format!("{label} on {what}"),
-                    world,
-                    yfov,
-                });
-            }
-        }
-        Ok(())
-    }
-
-    fn pick_camera(&self, wanted: Option<&str>) -> Res<Camera> {
-        let bounds = &self.s.bounds;
-        let chosen = match wanted {
-            Some(name) => {
-                let is = |s: &Option<String>| s.as_deref() == Some(name);
-                let found = self
-                    .cameras
-                    .iter()
-                    .find(|c| is(&c.camera_name) || is(&c.node_name));
-                if found.is_none() {
-                    let available: Vec<&str> =
-                        self.cameras.iter().map(|c| c.label.as_str()).collect();
-                    let list = if available.is_empty() {
-                        "the file has no perspective camera".to_string()
-                    } else {
-                        format!("available: {}", available.join(", "))
-                    };
-                    return Err(format!("camera '{name}' not found ({list})"));
-                }
-                found
-            }
-            None => self.cameras.first(),
-        };
-        let Some(c) = chosen else {
-            log::warn!(
-                "{}: no perspective camera; framing the scene bounds",
-                self.label
-            );
-            let radius = (0.5 * bounds.extent().length()).max(1e-3);
-            let distance = radius / (0.5 * AUTO_YFOV).sin();
-            let eye = bounds.center() + Vec3::Z * distance;
-            if !eye.is_finite() {
-                return Err(format!(
-                    "the scene (bounds {} to {}) is too large to frame with an automatic \
-                     camera; add a perspective camera",
-                    bounds.min, bounds.max
-                ));
-            }
-            return Ok(Camera {
-                name: "auto".into(),
-                camera_to_world: Mat4::from_translation(eye),
-                yfov: AUTO_YFOV,
-            });
-        };
-        // Remove scale (and shear): Gram-Schmidt from the viewing axis, then the up axis.
-        let (x, y, z) = (
-            c.world.x_axis.truncate(),
-            c.world.y_axis.truncate(),
-            c.world.z_axis.truncate(),
-        );
-        let degenerate = || format!("{}: degenerate camera transform", c.label);
-        let z = z.try_normalize().ok_or_else(degenerate)?;
-        let y = (y - y.dot(z) * z)
-            .try_normalize()
-            .or_else(|| z.cross(x).try_normalize())
-            .ok_or_else(degenerate)?;
-        let x = y.cross(z);
-        let t = c.world.w_axis;
-        Ok(Camera {
-            name: c
-                .camera_name
-                .clone()
-                .or_else(|| c.node_name.clone())
-                .unwrap_or_else(|| "camera".into()),
-            camera_to_world: Mat4::from_cols(
-                x.extend(0.0),
-                y.extend(0.0),
-                z.extend(0.0),
-                Vec4::new(t.x, t.y, t.z, 1.0),
-            ),
-            yfov: c.yfov,
-        })
-    }
 }
 
 /// `v` scaled to unit length, or None when it is zero or not finite. Scaled by its largest
@@ -792,86 +534,6 @@ fn traverse(
     Ok(())
 }
 
-/// The names of all texture references ("baseColorTexture", "normalTexture", ...) in a
-/// material's JSON, extensions included.
-fn texture_keys(v: &serde_json::Value) -> Vec<String> {
-    let mut out = Vec::new();
-    if let Some(obj) = v.as_object() {
-        for (k, v) in obj {
-            if k.ends_with("Texture") && v.is_object() {
-                out.push(k.clone());
-            }
-            out.extend(texture_keys(v));
-        }
-    }
-    out
-}
-
-/// Maps one glTF material onto a BSDF (DESIGN.md, "Materials").
-fn convert_material(m: &gltf::Material, what: &str, label: &str) -> Res<Material> {
-    let pbr = m.pbr_metallic_roughness();
-    let bc = pbr.base_color_factor();
-    let metallic = pbr.metallic_factor();
-    let roughness = pbr.roughness_factor();
-    let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
-    let mut ior = m.ior().unwrap_or(1.5);
-    let specular = m.specular().map_or(1.0, |s| s.specular_factor());
-    let strength = m.emissive_strength().unwrap_or(1.0);
-    let emission = Vec3::from(m.emissive_factor()) * strength;
-    let factors = [
-        bc[0],
-        bc[1],
-        bc[2],
-        metallic,
-        roughness,
-        transmission,
-        ior,
-        specular,
-    ];
-    if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() {
-        return Err(format!("{what}: a factor is not finite"));
-    }
-    if ior < 1.0 {
-        log::warn!("{label}: {what}: ior {ior} is below 1, using 1.5");
-        ior = 1.5;
-    }
-    let fractional = |v: f32| v > 0.0 && v < 1.0;
-    let mut rounded = Vec::new();
-    if fractional(metallic) {
-        rounded.push(format!(
-            "metallic {metallic} to {}",
-            u8::from(metallic >= 0.5)
-        ));
-    }
-    if fractional(transmission) {
-        let to = u8::from(transmission >= 0.5);
-        rounded.push(format!("transmission {transmission} to {to}"));
-    }
-    if !rounded.is_empty() {
-        let rounded = rounded.join(" and ");
-        log::warn!("{label}: {what}: rounded {rounded} (only 0 or 1 are supported)");
-    }
-    let roughness = roughness.clamp(0.0, 1.0);
-    let kind = match () {
-        _ if metallic >= 0.5 && roughness < 1e-3 => BsdfKind::SmoothConductor,
-        _ if metallic >= 0.5 => BsdfKind::RoughConductor,
-        _ if transmission >= 0.5 && m.volume().is_some() => BsdfKind::SmoothDielectric,
-        _ if transmission >= 0.5 => BsdfKind::ThinDielectric,
-        _ if specular == 0.0 => BsdfKind::Lambert,
-        _ => BsdfKind::Plastic,
-    };
-    Ok(Material {
-        name: m.name().map_or_else(|| what.to_string(), str::to_string),
-        kind,
-        base_color: Vec3::new(bc[0], bc[1], bc[2]).clamp(Vec3::ZERO, Vec3::ONE),
-        roughness,
-        ior,
-        specular: specular.max(0.0),
-        emission: emission.max(Vec3::ZERO),
-        double_sided: m.double_sided(),
-    })
-}
-
 /// The node's local transform; a non-unit quaternion is normalised (zero -> identity).
 fn local_transform(node: &gltf::Node) -> Mat4 {
     match node.transform() {
@@ -892,6 +554,12 @@ fn local_transform(node: &gltf::Node) -> Mat4 {
     }
 }
 
+#[path = "gltf_accessors.rs"]
+mod accessors;
+#[path = "gltf_cameras.rs"]
+mod cameras;
+#[path = "gltf_materials.rs"]
+mod materials;
 #[cfg(test)]
 #[path = "gltf_import_tests.rs"]
 mod tests;

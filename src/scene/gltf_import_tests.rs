@@ -424,7 +424,7 @@ fn texture_references_are_found() {
                    "normalTexture": {"index": 1},
                    "extensions": {"KHR_materials_transmission":
                                       {"transmissionTexture": {"index": 0}}}});
-    let mut keys = texture_keys(&m);
+    let mut keys = materials::texture_keys(&m);
     keys.sort();
     assert_eq!(
         keys,

@@ -1,11 +1,12 @@
 //! The passes and integrators: one progressive iteration is a list of compute passes
-//! (see `renderer::Renderer::encode_wave`). PT, LT and BPT run on the same passes: PT is the
+//! (see `iterations.rs`, `Renderer::encode_wave`). PT, LT and BPT run on the same passes: PT is the
 //! eye-subpath machinery with s ∈ {0, 1}, LT the light-subpath machinery with t = 1, and BPT
 //! every (s,t) with MIS.
 
 pub mod camera;
 pub mod counters;
 pub mod features;
+mod iterations;
 pub mod outputs;
 pub mod renderer;
 pub mod stepping;

@@ -22,7 +22,7 @@ use std::time::Instant;
 /// image and one pixel is 1/8 wide. Each pixel holds one stripe over 1/8 of its width, so
 /// every pixel's expectation is 1 + contrast/8, and each sample is 1 (probability 7/8) or
 /// 1 + contrast (1/8): a skewed distribution, the kind that makes a running mean drift.
-fn stripe_grating(contrast: f32) -> Scene {
+pub fn stripe_grating(contrast: f32) -> Scene {
     let glow = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::splat(1.0 + contrast));
     let stripes = (0..16)
         .flat_map(|i| {

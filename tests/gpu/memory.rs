@@ -28,31 +28,23 @@ fn resident_mb() -> f64 {
     kb / 1024.0
 }
 
-/// Emitting stripes before a sky, as in the long-accumulation case: most camera rays escape.
+/// The long-accumulation case's emitting stripes before a sky (most camera rays escape),
+/// with a grey floor below them, so that BPT has a surface to scatter from.
 fn stripes_before_a_sky() -> Scene {
-    let glow = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::splat(1.5));
-    let stripes = (0..16)
-        .flat_map(|i| {
-            let x = -1.0 + i as f32 / 8.0 + 3.0 / 64.0;
-            scenes::quad(
-                Vec3::new(x, -2.0, -1.0),
-                Vec3::new(1.0 / 64.0, 0.0, 0.0),
-                Vec3::new(0.0, 4.0, 0.0),
-            )
-        })
-        .collect();
-    let grey = scenes::material(BsdfKind::Lambert, Vec3::splat(0.5), Vec3::ZERO);
+    let mut scene = crate::hard_cases_numeric::stripe_grating(0.5);
+    scene.materials.push(scenes::material(
+        BsdfKind::Lambert,
+        Vec3::splat(0.5),
+        Vec3::ZERO,
+    ));
     let floor = scenes::quad(
         Vec3::new(-4.0, -1.0, 2.0),
         Vec3::new(8.0, 0.0, 0.0),
         Vec3::new(0.0, 0.0, -8.0),
     );
-    scenes::build(
-        vec![(stripes, glow), (floor, grey)],
-        vec![],
-        scenes::camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), 1.4),
-        Some(Vec3::ONE),
-    )
+    let grey = scene.materials.len() as u32 - 1;
+    scenes::add_triangles(&mut scene, floor, grey);
+    scene
 }
 
 /// Renders `ITERATIONS` iterations after a settling run and returns the growth in MB.

@@ -155,59 +155,23 @@ fn a_smooth_sphere_under_an_area_light_agrees_in_pt_lt_and_bpt() {
     assert_same_image("smooth sphere: LT vs PT", &lt, &pt, &|_| true);
 }
 
-/// A floor and a back wall under a ceiling light, plus `extra` floor quads of the same
-/// material.
-fn floor_scene(extra: Vec<[Vec3; 3]>) -> Scene {
-    let grey = lambert(Vec3::splat(0.6));
-    let mut floor = scenes::quad(
-        Vec3::new(-2.0, -1.0, 2.0),
-        Vec3::new(4.0, 0.0, 0.0),
-        Vec3::new(0.0, 0.0, -4.0),
-    );
-    floor.extend(extra);
-    scenes::build(
-        vec![
-            (floor, grey),
-            (
-                scenes::quad(
-                    Vec3::new(-2.0, -1.0, -2.0),
-                    Vec3::new(4.0, 0.0, 0.0),
-                    Vec3::new(0.0, 3.0, 0.0),
-                ),
-                lambert(Vec3::new(0.5, 0.6, 0.7)),
-            ),
-            (
-                scenes::quad(
-                    Vec3::new(-0.4, 1.2, -0.4),
-                    Vec3::new(0.8, 0.0, 0.0),
-                    Vec3::new(0.0, 0.0, 0.8),
-                ),
-                emitter(Vec3::splat(6.0)),
-            ),
-        ],
-        vec![],
-        scenes::camera(Vec3::new(0.3, 0.4, 2.6), Vec3::new(0.0, -0.8, -0.5), 1.0),
-        None,
-    )
-}
-
 /// Exactly coplanar overlapping quads, and a quad 1e-5 above the floor (about 80 ulps at
 /// y = −1, five times the 16-ulp ray offset): either must render like the single floor.
 #[test]
 fn coplanar_and_nearly_coplanar_floors_render_like_one() {
-    let single = floor_scene(vec![]);
-    let over = |y: f32| {
-        scenes::quad(
-            Vec3::new(-1.3, y, 1.1),
-            Vec3::new(2.5, 0.0, 0.0),
-            Vec3::new(0.0, 0.0, -2.7),
-        )
-    };
+    let single = floor_at(-1.0, None, true);
     let (size, depth, chunks, spp) = (24, 3, 8, 16);
     for algo in [Algorithm::Pt, Algorithm::Bpt] {
         let reference = render_chunks(&single, algo, size, depth, chunks, spp);
         for (name, y) in [("coplanar", -1.0f32), ("1e-5 above", -1.0 + 1e-5)] {
-            let img = render_chunks(&floor_scene(over(y)), algo, size, depth, chunks, spp);
+            let img = render_chunks(
+                &floor_at(-1.0, Some(y), true),
+                algo,
+                size,
+                depth,
+                chunks,
+                spp,
+            );
             assert_same_image(
                 &format!("{} floor with a {name} quad vs one floor", algo.name()),
                 &img,
@@ -461,9 +425,9 @@ fn a_mirror_reflects_exactly_the_light_of_its_virtual_image() {
     }
 }
 
-/// A floor at height `h` (no back wall) under a ceiling light, seen from about 3 units, with
-/// an overlapping quad of the same material at height `extra`.
-fn floor_at(h: f32, extra: Option<f32>) -> Scene {
+/// A floor at height `h` under a ceiling light, seen from about 3 units, with an overlapping
+/// quad of the same material at height `extra`, and a back wall if asked for.
+fn floor_at(h: f32, extra: Option<f32>, back_wall: bool) -> Scene {
     let grey = lambert(Vec3::splat(0.6));
     let mut floor = scenes::quad(
         Vec3::new(-2.0, h, 2.0),
@@ -477,18 +441,29 @@ fn floor_at(h: f32, extra: Option<f32>) -> Scene {
             Vec3::new(0.0, 0.0, -2.7),
         ));
     }
-    scenes::build(
-        vec![
-            (floor, grey),
-            (
-                scenes::quad(
-                    Vec3::new(-0.4, h + 2.2, -0.4),
-                    Vec3::new(0.8, 0.0, 0.0),
-                    Vec3::new(0.0, 0.0, 0.8),
-                ),
-                emitter(Vec3::splat(6.0)),
+    let mut groups = vec![
+        (floor, grey),
+        (
+            scenes::quad(
+                Vec3::new(-0.4, h + 2.2, -0.4),
+                Vec3::new(0.8, 0.0, 0.0),
+                Vec3::new(0.0, 0.0, 0.8),
             ),
-        ],
+            emitter(Vec3::splat(6.0)),
+        ),
+    ];
+    if back_wall {
+        groups.push((
+            scenes::quad(
+                Vec3::new(-2.0, h, -2.0),
+                Vec3::new(4.0, 0.0, 0.0),
+                Vec3::new(0.0, 3.0, 0.0),
+            ),
+            lambert(Vec3::new(0.5, 0.6, 0.7)),
+        ));
+    }
+    scenes::build(
+        groups,
         vec![],
         scenes::camera(
             Vec3::new(0.3, h + 1.4, 2.6),
@@ -502,8 +477,15 @@ fn floor_at(h: f32, extra: Option<f32>) -> Scene {
 /// PT of the floor at `h` with a quad `gap` above it against the single floor, same seeds.
 fn assert_doubled_floor_renders_like_one(h: f32, gap: f32) {
     let (size, depth, chunks, spp) = (24, 2, 8, 16);
-    let reference = render_chunks(&floor_at(h, None), Algorithm::Pt, size, depth, chunks, spp);
-    let doubled = floor_at(h, Some(h + gap));
+    let reference = render_chunks(
+        &floor_at(h, None, false),
+        Algorithm::Pt,
+        size,
+        depth,
+        chunks,
+        spp,
+    );
+    let doubled = floor_at(h, Some(h + gap), false);
     let img = render_chunks(&doubled, Algorithm::Pt, size, depth, chunks, spp);
     assert_same_image(
         &format!("floor at y = {h} with a quad {gap:e} above vs one floor"),

@@ -269,9 +269,9 @@ fn pt_lt_and_bpt_agree_on_a_diffuse_scene_with_area_point_and_spot_lights() {
     assert_same_image("LT vs BPT", &lt, &bpt, &all);
 }
 
-/// For each pixel of a `size`² image, whether 4×4 sub-pixel rays see a specular surface
-/// first: (none do, all do).
-pub fn specular_coverage(scene: &Scene, size: u32) -> Vec<(bool, bool)> {
+/// For each pixel of a `size`² image, the triangle that each of 4×4 sub-pixel camera rays
+/// hits first (f64, on the CPU BVH), or None where the ray escapes.
+pub fn primary_hits(scene: &Scene, size: u32) -> Vec<[Option<u32>; 16]> {
     let tris: Vec<[Vec3; 3]> = (0..scene.triangles.len())
         .map(|i| scene.triangle_positions(i))
         .collect();
@@ -285,25 +285,36 @@ pub fn specular_coverage(scene: &Scene, size: u32) -> Vec<(bool, bool)> {
     (0..size * size)
         .map(|i| {
             let (px, py) = ((i % size) as f64, (i / size) as f64);
-            let mut specular = 0;
-            for s in 0..16 {
+            std::array::from_fn(|s| {
                 let (jx, jy) = ((s % 4) as f64 * 0.25 + 0.125, (s / 4) as f64 * 0.25 + 0.125);
                 let nx = 2.0 * (px + jx) / size as f64 - 1.0;
                 let ny = 1.0 - 2.0 * (py + jy) / size as f64;
                 let d: DVec3 = (forward + nx * right + ny * up).normalize();
-                if let Some((tri, ..)) = bvh.intersect(&tris, origin, d, 0.0, f64::INFINITY) {
-                    let kind =
-                        scene.materials[scene.triangles[tri as usize].material as usize].kind;
-                    if matches!(
-                        kind,
+                bvh.intersect(&tris, origin, d, 0.0, f64::INFINITY)
+                    .map(|(tri, ..)| tri)
+            })
+        })
+        .collect()
+}
+
+/// For each pixel of a `size`² image, whether 4×4 sub-pixel rays see a specular surface
+/// first: (none do, all do).
+pub fn specular_coverage(scene: &Scene, size: u32) -> Vec<(bool, bool)> {
+    primary_hits(scene, size)
+        .iter()
+        .map(|hits| {
+            let specular = hits
+                .iter()
+                .flatten()
+                .filter(|&&tri| {
+                    matches!(
+                        scene.materials[scene.triangles[tri as usize].material as usize].kind,
                         BsdfKind::SmoothConductor
                             | BsdfKind::SmoothDielectric
                             | BsdfKind::ThinDielectric
-                    ) {
-                        specular += 1;
-                    }
-                }
-            }
+                    )
+                })
+                .count();
             (specular == 0, specular == 16)
         })
         .collect()

@@ -13,7 +13,9 @@
 //! The comparisons are statistical (convergence.rs: per-pixel standard errors from
 //! independent chunks).
 
-use crate::convergence::{Chunked, assert_same_image, render_chunks, specular_coverage};
+use crate::convergence::{
+    Chunked, assert_same_image, primary_hits, render_chunks, specular_coverage,
+};
 use crate::hard_cases::area_lit_box;
 use crate::scenes;
 use bidir::render::Algorithm;
@@ -85,30 +87,9 @@ fn a_faceted_sphere_in_a_furnace_is_exactly_albedo_times_background() {
 
 /// For each pixel, whether all of 4×4 sub-pixel rays hit the scene's geometry.
 fn specular_or_hit_coverage(scene: &Scene, size: u32) -> Vec<bool> {
-    use bidir::scene::bvh::Bvh;
-    use glam::DVec3;
-    let tris: Vec<[Vec3; 3]> = (0..scene.triangles.len())
-        .map(|i| scene.triangle_positions(i))
-        .collect();
-    let bvh = Bvh::build(&tris);
-    let m = scene.camera.camera_to_world;
-    let tan = (0.5 * scene.camera.yfov).tan() as f64;
-    let right = m.x_axis.truncate().normalize().as_dvec3() * tan;
-    let up = m.y_axis.truncate().normalize().as_dvec3() * tan;
-    let forward = -m.z_axis.truncate().normalize().as_dvec3();
-    let origin = m.w_axis.truncate().as_dvec3();
-    (0..size * size)
-        .map(|i| {
-            let (px, py) = ((i % size) as f64, (i / size) as f64);
-            (0..16).all(|s| {
-                let (jx, jy) = ((s % 4) as f64 * 0.25 + 0.125, (s / 4) as f64 * 0.25 + 0.125);
-                let nx = 2.0 * (px + jx) / size as f64 - 1.0;
-                let ny = 1.0 - 2.0 * (py + jy) / size as f64;
-                let d: DVec3 = (forward + nx * right + ny * up).normalize();
-                bvh.intersect(&tris, origin, d, 0.0, f64::INFINITY)
-                    .is_some()
-            })
-        })
+    primary_hits(scene, size)
+        .iter()
+        .map(|hits| hits.iter().all(Option::is_some))
         .collect()
 }
 

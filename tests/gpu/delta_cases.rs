@@ -295,11 +295,12 @@ fn a_one_degree_spot_light_pt_matches_the_f64_reference_within_its_noise() {
     );
 }
 
-/// Zero-area emissive triangles (collinear and coincident corners) are left out of the
-/// light distribution, counted (the loader warns with that count), and the rest of the
-/// scene renders finite in every algorithm.
-#[test]
-fn degenerate_emissive_triangles_are_left_out() {
+/// How many zero-area emitters `box_with_degenerate_glows` adds.
+pub const DEGENERATE_GLOWS: usize = 3;
+
+/// The area-lit box with three zero-area emissive triangles: collinear corners, one point,
+/// and two coincident corners.
+pub fn box_with_degenerate_glows() -> Scene {
     let mut scene = area_lit_box();
     let glow = scene.materials.len() as u32;
     scene.materials.push(scenes::material(
@@ -308,9 +309,19 @@ fn degenerate_emissive_triangles_are_left_out() {
         Vec3::splat(50.0),
     ));
     let (a, b) = (Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.2, 0.5, 0.0));
-    scenes::add_triangles(&mut scene, vec![[a, b, a + 2.0 * (b - a)], [a, a, a]], glow);
+    let degenerate = vec![[a, b, a + 2.0 * (b - a)], [a, a, a], [b, b, a]];
+    scenes::add_triangles(&mut scene, degenerate, glow);
+    scene
+}
+
+/// Zero-area emissive triangles (collinear and coincident corners) are left out of the
+/// light distribution, counted (the loader warns with that count), and the rest of the
+/// scene renders finite in every algorithm.
+#[test]
+fn degenerate_emissive_triangles_are_left_out() {
+    let scene = box_with_degenerate_glows();
     let lights = bidir::scene::lights::LightSet::build(&scene);
-    assert_eq!(lights.skipped_degenerate, 2);
+    assert_eq!(lights.skipped_degenerate, DEGENERATE_GLOWS);
     assert!(
         lights
             .lights

@@ -247,17 +247,8 @@ fn captured_warnings() -> &'static Mutex<Vec<String>> {
 #[test]
 fn the_degenerate_emitter_warning_names_the_scene_and_the_count() {
     let warnings = captured_warnings();
-    let mut scene = crate::hard_cases::area_lit_box();
+    let mut scene = crate::delta_cases::box_with_degenerate_glows();
     scene.name = "three degenerate glows".into();
-    let glow = scene.materials.len() as u32;
-    scene.materials.push(scenes::material(
-        BsdfKind::Lambert,
-        Vec3::ZERO,
-        Vec3::splat(50.0),
-    ));
-    let (a, b) = (Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.2, 0.5, 0.0));
-    let degenerate = vec![[a, b, a + 2.0 * (b - a)], [a, a, a], [b, b, a]];
-    scenes::add_triangles(&mut scene, degenerate, glow);
     let expected = "three degenerate glows: 3 emissive triangle(s) have zero area and are left out of the lights";
     let ours = || -> Vec<String> {
         let w = warnings.lock().unwrap();

@@ -20,6 +20,12 @@ struct BvhNode {
 @group(0) @binding(5) var<storage, read> lights: array<Light>;
 // Cumulative pick probabilities: light_cdf[i] = Σ_{j<i} p_j, light_cdf[n] = 1.
 @group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
+// Textures (src/gpu/texture_buffers.rs has the layout): material texture slots, texture
+// headers and RGBA8 texels, one u32 each; and per triangle in BVH order the interpolated
+// vertex attributes (texture coordinates, colours, tangents). One-word dummies in scenes
+// without textures.
+@group(0) @binding(7) var<storage, read> texture_data: array<u32>;
+@group(0) @binding(8) var<storage, read> tri_attributes: array<vec4<u32>>;
 
 // Eye subpaths: max_depth slots per pixel of the wave.
 @group(1) @binding(0) var<storage, read_write> eye_vertices: array<PathVertex>;

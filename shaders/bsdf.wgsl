@@ -51,7 +51,7 @@ fn reflect_local(wo: vec3<f32>) -> vec3<f32> {
 // Whether a material has a non-delta lobe that light sampling (NEE) can connect to.
 fn bsdf_has_smooth_part(m: Material) -> bool {
     return (HAS_LAMBERT && m.kind == BSDF_LAMBERT) || (HAS_ROUGH_CONDUCTOR && m.kind == BSDF_ROUGH_CONDUCTOR)
-        || (HAS_PLASTIC && m.kind == BSDF_PLASTIC);
+        || (HAS_PLASTIC && m.kind == BSDF_PLASTIC) || (HAS_METALLIC_ROUGHNESS && m.kind == BSDF_METALLIC_ROUGHNESS);
 }
 
 fn bsdf_reflects_here(m: Material, front: bool) -> bool {
@@ -95,6 +95,24 @@ fn ggx_reflection_pdf(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return ggx_visible_normal_pdf(wo, h, alpha) / (4.0 * woh);
 }
 
+// Metallic-roughness (glTF 2.0 Appendix B): mix(dielectric, metal, metallic), where the
+// dielectric is plastic's Fresnel-weighted GGX coat over Lambert and the metal is GGX with
+// F0 = base colour. Both share one GGX lobe shape, so f = (1 − m)·diffuse + D·G/(4 cos cos)
+// · ((1 − m)·F(coat) + m·F(base)). The glossy lobe is sampled with probability
+// metallic_roughness_glossy_probability, the diffuse one otherwise.
+fn metallic_roughness_glossy_probability(m: Material, cos_o: f32) -> f32 {
+    return m.metallic + (1.0 - m.metallic) * plastic_coat_probability(m, cos_o);
+}
+
+fn metallic_roughness_eval(m: Material, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    let h = normalize(wo + wi);
+    let cos_h = dot(wo, h);
+    let fresnel = (1.0 - m.metallic) * vec3<f32>(schlick_fresnel1(m.coat_f0, cos_h))
+        + m.metallic * schlick_fresnel(m.base_color.rgb, cos_h);
+    let dg = ggx_d(h, m.alpha) * ggx_g2(wo, wi, m.alpha) / (4.0 * wo.z * wi.z);
+    return (1.0 - m.metallic) * plastic_diffuse(m, wo, wi) + fresnel * dg;
+}
+
 // f(wo, wi)·|cosθi| of the non-delta lobes.
 fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3<f32> {
     if !bsdf_reflects_here(m, front) || wo.z <= 0.0 || wi.z <= 0.0 {
@@ -118,6 +136,11 @@ fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3
                     f += ggx_reflection(vec3<f32>(m.coat_f0), m.alpha, wo, wi);
                 }
                 return f * wi.z;
+            }
+        }
+        case BSDF_METALLIC_ROUGHNESS: {
+            if HAS_METALLIC_ROUGHNESS {
+                return metallic_roughness_eval(m, wo, wi) * wi.z;
             }
         }
         default: {}
@@ -149,6 +172,12 @@ fn bsdf_pdf(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> f32 {
                     pdf += p_coat * ggx_reflection_pdf(m.alpha, wo, wi);
                 }
                 return pdf;
+            }
+        }
+        case BSDF_METALLIC_ROUGHNESS: {
+            if HAS_METALLIC_ROUGHNESS {
+                let p_glossy = metallic_roughness_glossy_probability(m, wo.z);
+                return (1.0 - p_glossy) * cosine_hemisphere_pdf(wi) + p_glossy * ggx_reflection_pdf(m.alpha, wo, wi);
             }
         }
         default: {}
@@ -239,6 +268,15 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
                         let fo = schlick_fresnel1(m.coat_f0, wo.z);
                         return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, 1.0, true);
                     }
+                    let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
+                    return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
+                }
+                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+            }
+        }
+        case BSDF_METALLIC_ROUGHNESS: {
+            if HAS_METALLIC_ROUGHNESS {
+                if u.z < metallic_roughness_glossy_probability(m, wo.z) {
                     let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
                     return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
                 }

@@ -14,6 +14,7 @@ const BSDF_ROUGH_CONDUCTOR: u32 = 2u;
 const BSDF_SMOOTH_DIELECTRIC: u32 = 3u;
 const BSDF_THIN_DIELECTRIC: u32 = 4u;
 const BSDF_PLASTIC: u32 = 5u;
+const BSDF_METALLIC_ROUGHNESS: u32 = 6u;
 
 // The scene's features (src/render/features.rs): pipeline-overridable, so a kernel built
 // for a scene without, say, glass keeps no glass code once the driver folds the constants.
@@ -25,6 +26,12 @@ override HAS_ROUGH_CONDUCTOR: bool = true;
 override HAS_SMOOTH_DIELECTRIC: bool = true;
 override HAS_THIN_DIELECTRIC: bool = true;
 override HAS_PLASTIC: bool = true;
+override HAS_METALLIC_ROUGHNESS: bool = true;
+// Texture lookups (any material texture or vertex colour) and normal maps (textures.wgsl).
+override HAS_TEXTURES: bool = true;
+override HAS_NORMAL_MAPS: bool = true;
+// Alpha coverage tests in traversal (some material is alphaMode MASK or BLEND).
+override HAS_ALPHA: bool = true;
 override HAS_AREA_LIGHTS: bool = true;
 override HAS_POINT_LIGHTS: bool = true;
 override HAS_SPOT_LIGHTS: bool = true;
@@ -43,17 +50,21 @@ const MODE_RADIANCE: u32 = 0u;
 const MODE_IMPORTANCE: u32 = 1u;
 
 struct Material {
-    base_color: vec4<f32>,   // rgb; a unused
-    emission: vec4<f32>,     // rgb radiance; a unused
+    base_color: vec4<f32>,   // rgb; a = coverage (alpha factor × texture × vertex colour)
+    emission: vec4<f32>,     // rgb radiance; a = normal map scale
     alpha: f32,              // GGX alpha = roughness²
     ior: f32,
-    coat_f0: f32,            // plastic: F0 of the coat (from ior and specularFactor)
+    coat_f0: f32,            // plastic, metallic-roughness: F0 of the dielectric coat
     kind: u32,
     double_sided: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
+    metallic: f32,           // metallic-roughness: the metal's share
+    alpha_mode: u32,         // ALPHA_* (coverage test in traversal)
+    alpha_cutoff: f32,
 }
+
+const ALPHA_OPAQUE: u32 = 0u;
+const ALPHA_MASK: u32 = 1u;
+const ALPHA_BLEND: u32 = 2u;
 
 struct Light {
     kind: u32,

@@ -45,6 +45,8 @@ fn light_pick_probability(index: u32) -> f32 {
 struct AreaPoint {
     p: vec3<f32>,
     n: vec3<f32>,
+    b: vec2<f32>,       // barycentrics (b1, b2) of p
+    radiance: vec3<f32>,
 }
 
 fn area_light_point(light: Light, u: vec2<f32>) -> AreaPoint {
@@ -53,7 +55,13 @@ fn area_light_point(light: Light, u: vec2<f32>) -> AreaPoint {
     let v1 = tri_geometry[3u * t + 1u].xyz;
     let v2 = tri_geometry[3u * t + 2u].xyz;
     let b = square_to_triangle(u);
-    return AreaPoint((1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2, normalize(cross(v1 - v0, v2 - v0)));
+    // An emissive texture varies the radiance over the triangle; the pick probability is
+    // proportional to the textured power (src/scene/lights.rs), the point stays uniform.
+    var radiance = light.radiance.rgb;
+    if HAS_TEXTURES || HAS_ALPHA {
+        radiance = emission_sampled_at(triangle_material(t), t, b);
+    }
+    return AreaPoint((1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2, normalize(cross(v1 - v0, v2 - v0)), b, radiance);
 }
 
 // Samples a light (chosen by power) as seen from p. u.x picks the light, u.yz the point.
@@ -84,7 +92,7 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
                 let pdf = pick * dist2 / (light.position.w * abs(cos_l));
                 let q_off = offset_ray_origin(q, select(-n, n, cos_l > 0.0));
                 let ratio = area_emission_pdf_dir(light.double_sided, cos_l) / dist2;
-                return LightSample(wi, dist, q_off, light.radiance.rgb, pdf, false, ratio);
+                return LightSample(wi, dist, q_off, point.radiance, pdf, false, ratio);
             }
         }
         case LIGHT_POINT, LIGHT_SPOT: {
@@ -160,11 +168,12 @@ struct EmittedRay {
     normal: vec3<f32>,
     direct_pdf_a: f32,      // 0 when the light has no such vertex (delta or at infinity)
     triangle: u32,
+    barycentrics: vec2<f32>,
 }
 
 fn emitted_ray_none() -> EmittedRay {
     return EmittedRay(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0), MisState(0.0, 0.0), false, false,
-        vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), 0.0, INVALID);
+        vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), 0.0, INVALID, vec2<f32>(0.0));
 }
 
 // Origin on the disk of the scene's bounding sphere facing travel direction d.
@@ -200,12 +209,13 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
                 let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(light.double_sided, local.z);
                 e.dir = to_world(frame_from_normal(side * n), local);
                 e.origin = offset_ray_origin(q, side * n);
-                e.beta = light.radiance.rgb * (local.z / emission_pdf_w);
+                e.beta = point.radiance * (local.z / emission_pdf_w);
                 e.mis = mis_light_start(direct_pdf_a, emission_pdf_w, local.z, false, h);
                 e.point = q;
                 e.normal = n;
                 e.direct_pdf_a = direct_pdf_a;
                 e.triangle = light.triangle;
+                e.barycentrics = point.b;
             }
         }
         case LIGHT_POINT: {

@@ -27,7 +27,8 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
         }
         return EmitterHit(beta * background_radiance(), w);
     }
-    let m = materials[v.normals.z];
+    let material = triangle_material(tri);
+    let m = materials[material];
     if max3(m.emission.rgb) <= 0.0 {
         return EmitterHit(vec3<f32>(0.0), 0.0);
     }
@@ -43,7 +44,7 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
         let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(lights[light].double_sided, cos_l);
         w = mis_weight_emitter_hit(vertex_mis_state(v), direct_pdf_a, emission_pdf_w, connections, h);
     }
-    return EmitterHit(beta * m.emission.rgb, w);
+    return EmitterHit(beta * emission_at(material, tri, vertex_barycentrics(v)), w);
 }
 
 // s = 1: next-event estimation at eye vertex v.

@@ -23,7 +23,9 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         return;
     }
     let ng = oct_decode(lv.normals.y);
-    let m = materials[lv.normals.z];
+    let tri = bitcast<u32>(lv.position.w);
+    let material = triangle_material(tri);
+    let m = materials[material];
     let to_cam = cam.dir_to_camera;
     var unweighted: vec3<f32>;
     var w = 1.0;
@@ -38,7 +40,8 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
             return;
         }
         side = select(-1.0, 1.0, cos_cam > 0.0);
-        unweighted = m.emission.rgb * lv.throughput.rgb * (camera_pdf_a / n_light);
+        let le = emission_sampled_at(material, tri, vertex_barycentrics(lv));
+        unweighted = le * lv.throughput.rgb * (camera_pdf_a / n_light);
         if params.algorithm == ALGORITHM_BPT {
             w = mis_weight_camera_connection(MisState(lv.throughput.w, 0.0), camera_pdf_a, n_light, 0.0, h);
         }

@@ -49,12 +49,12 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
         let sp = surface_at(hit);
         let wo = -dir;
         mis_state = mis_after_segment(mis_state, hit.t, abs(dot(wo, sp.ng)), false, h);
-        let m = materials[sp.material];
+        let m = shading_material(sp.material, hit.tri, sp.b);
         eye_vertices[base + count] = PathVertex(
             vec4<f32>(sp.p, bitcast<f32>(hit.tri)),
             vec4<f32>(beta, mis_state.dvcm),
             vec4<f32>(wo, mis_state.dvc),
-            vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), sp.material, vertex_flags(m)),
+            vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), pack2x16unorm(sp.b), vertex_flags(m)),
         );
         count += 1u;
         if depth == params.max_depth {

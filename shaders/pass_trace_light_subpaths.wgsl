@@ -23,17 +23,15 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     // Slot 0: the emitter point, connectable to the camera only on an area light. Its
     // throughput is 1 / (its area pdf); the emitted radiance is looked up when it is used.
     var flags0 = 0u;
-    var material0 = 0u;
     if e.direct_pdf_a > 0.0 {
         flags0 = VERTEX_CONNECTABLE | VERTEX_EMITTER;
-        material0 = bitcast<u32>(tri_geometry[3u * e.triangle].w);
     }
     let n0 = oct_encode(e.normal);
     light_vertices[base] = PathVertex(
         vec4<f32>(e.point, bitcast<f32>(e.triangle)),
         vec4<f32>(vec3<f32>(1.0 / max(e.direct_pdf_a, 1e-30)), mis(1.0 / e.direct_pdf_a, h)),
         vec4<f32>(e.normal, 0.0),
-        vec4<u32>(n0, n0, material0, flags0),
+        vec4<u32>(n0, n0, pack2x16unorm(e.barycentrics), flags0),
     );
 
     var count = 1u;
@@ -56,12 +54,12 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         let wo = -dir;
         mis_state = mis_after_segment(mis_state, hit.t, abs(dot(wo, sp.ng)), from_infinity, h);
         from_infinity = false;
-        let m = materials[sp.material];
+        let m = shading_material(sp.material, hit.tri, sp.b);
         light_vertices[base + depth] = PathVertex(
             vec4<f32>(sp.p, bitcast<f32>(hit.tri)),
             vec4<f32>(beta, mis_state.dvcm),
             vec4<f32>(wo, mis_state.dvc),
-            vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), sp.material, vertex_flags(m)),
+            vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), pack2x16unorm(sp.b), vertex_flags(m)),
         );
         count = depth + 1u;
         if depth + 1u == params.max_depth {

@@ -16,11 +16,22 @@ struct VertexBsdf {
     frame: Frame,       // shading frame with z = side·ns
 }
 
+// A stored vertex keeps its triangle (position.w) and its barycentrics (normals.z, as
+// pack2x16unorm), from which its material is evaluated again.
+fn vertex_barycentrics(v: PathVertex) -> vec2<f32> {
+    return unpack2x16unorm(v.normals.z);
+}
+
+fn vertex_material(v: PathVertex) -> Material {
+    let tri = bitcast<u32>(v.position.w);
+    return shading_material(triangle_material(tri), tri, vertex_barycentrics(v));
+}
+
 fn vertex_bsdf(v: PathVertex) -> VertexBsdf {
     let ng = oct_decode(v.normals.y);
     let ns = oct_decode(v.normals.x);
     let wo = v.wo.xyz;
     let front = dot(wo, ng) > 0.0;
     let side = select(-1.0, 1.0, front);
-    return VertexBsdf(materials[v.normals.z], v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns));
+    return VertexBsdf(vertex_material(v), v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns));
 }

@@ -75,20 +75,22 @@ fn spot_cone_pdf(w: vec3<f32>, cos_inner: f32, cos_outer: f32) -> f32 {
     return spot_falloff(w.z, cos_inner, cos_outer) / spot_falloff_integral(cos_inner, cos_outer);
 }
 
-// GGX (Trowbridge–Reitz), isotropic, in the local frame (z = normal).
+// GGX (Trowbridge–Reitz), isotropic, in the local frame (z = normal), for a unit m. The
+// denominator cos²θ·α² + sin²θ takes sin²θ from m.x² + m.y², not 1 − cos²θ: near the
+// peak of a glossy lobe (α ≤ 0.01) 1 − cos²θ cancels to a few bits in f32, and the pdf of
+// a sampled direction came out 0.1% different from the same pdf evaluated again.
 fn ggx_d(m: vec3<f32>, alpha: f32) -> f32 {
     if m.z <= 0.0 {
         return 0.0;
     }
     let a2 = alpha * alpha;
-    let c2 = m.z * m.z;
-    let t = c2 * (a2 - 1.0) + 1.0;
+    let t = m.z * m.z * a2 + (m.x * m.x + m.y * m.y);
     return a2 / (PI * t * t);
 }
 
 fn ggx_lambda(w: vec3<f32>, alpha: f32) -> f32 {
     let c2 = w.z * w.z;
-    let s2 = max(0.0, 1.0 - c2);
+    let s2 = w.x * w.x + w.y * w.y;
     if c2 <= 0.0 {
         return F32_MAX;
     }

@@ -35,7 +35,7 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
                 let v1 = tri_geometry[3u * tri + 1u].xyz;
                 let v2 = tri_geometry[3u * tri + 2u].xyz;
                 let r = intersect_triangle(org, sh, v0, v1, v2, hit.t);
-                if r.x > 0.0 {
+                if r.x > 0.0 && !(HAS_ALPHA && alpha_passes(tri, r.yz, org, dir)) {
                     hit = Hit(r.x, r.y, r.z, tri);
                     if any_hit {
                         return hit;
@@ -89,6 +89,7 @@ struct SurfacePoint {
     material: u32,
     light: u32,         // area-light index of the triangle, or INVALID
     area: f32,
+    b: vec2<f32>,       // barycentrics (b1, b2) of p, for textures
 }
 
 fn surface_at(hit: Hit) -> SurfacePoint {
@@ -105,8 +106,18 @@ fn surface_at(hit: Hit) -> SurfacePoint {
     var ns = b0 * oct_decode(nn.x) + hit.b1 * oct_decode(nn.y) + hit.b2 * oct_decode(nn.z);
     let ns_len = length(ns);
     ns = select(ng, ns / ns_len, ns_len > 1e-6);
+    let material = bitcast<u32>(g0.w);
+    let b = vec2<f32>(hit.b1, hit.b2);
+    if HAS_NORMAL_MAPS {
+        ns = normal_mapped(material, hit.tri, b, ns);
+    }
     ns = select(-ns, ns, dot(ns, ng) >= 0.0);
-    return SurfacePoint(p, ng, ns, bitcast<u32>(g0.w), bitcast<u32>(g1.w), 0.5 * len);
+    return SurfacePoint(p, ng, ns, material, bitcast<u32>(g1.w), 0.5 * len, b);
+}
+
+// The material index of triangle `tri`.
+fn triangle_material(tri: u32) -> u32 {
+    return bitcast<u32>(tri_geometry[3u * tri].w);
 }
 
 // Index i with light_cdf[i] <= u < light_cdf[i + 1].

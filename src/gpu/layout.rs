@@ -16,7 +16,9 @@ pub struct GpuMaterial {
     pub coat_f0: f32,
     pub kind: u32,
     pub double_sided: u32,
-    pub pad: [u32; 3],
+    pub metallic: f32,
+    pub alpha_mode: u32,
+    pub alpha_cutoff: f32,
 }
 
 /// `Light` in common.wgsl.
@@ -140,9 +142,9 @@ mod tests {
                 ("coat_f0", offset_of!(GpuMaterial, coat_f0)),
                 ("kind", offset_of!(GpuMaterial, kind)),
                 ("double_sided", offset_of!(GpuMaterial, double_sided)),
-                ("pad0", offset_of!(GpuMaterial, pad)),
-                ("pad1", offset_of!(GpuMaterial, pad) + 4),
-                ("pad2", offset_of!(GpuMaterial, pad) + 8),
+                ("metallic", offset_of!(GpuMaterial, metallic)),
+                ("alpha_mode", offset_of!(GpuMaterial, alpha_mode)),
+                ("alpha_cutoff", offset_of!(GpuMaterial, alpha_cutoff)),
             ],
             size_of::<GpuMaterial>(),
         );

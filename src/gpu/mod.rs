@@ -8,5 +8,6 @@ pub mod pipelines;
 pub mod readback;
 pub mod scene_buffers;
 pub mod shaders;
+pub mod texture_buffers;
 
 pub use context::GpuContext;

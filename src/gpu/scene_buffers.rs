@@ -2,10 +2,11 @@
 //! triangles in BVH order, materials, lights and the light CDF.
 
 use super::layout::{GpuLight, GpuMaterial};
+use super::texture_buffers;
 use crate::scene::bvh::{Bvh, BvhNode};
 use crate::scene::lights::{LightKind, LightSet, scene_sphere};
 use crate::scene::limits::{SizeLimits, SizeNeed, check_scene_size};
-use crate::scene::{BsdfKind, PunctualLight, Scene};
+use crate::scene::{AlphaMode, BsdfKind, PunctualLight, Scene};
 use anyhow::{Result, bail};
 use wgpu::util::DeviceExt;
 
@@ -16,6 +17,8 @@ pub struct SceneBuffers {
     pub materials: wgpu::Buffer,
     pub lights: wgpu::Buffer,
     pub light_cdf: wgpu::Buffer,
+    pub texture_data: wgpu::Buffer,
+    pub tri_attributes: wgpu::Buffer,
     pub light_count: u32,
     pub background_light: Option<u32>,
     pub bytes: u64,
@@ -30,24 +33,33 @@ pub fn bsdf_code(kind: BsdfKind) -> u32 {
         BsdfKind::SmoothDielectric => 3,
         BsdfKind::ThinDielectric => 4,
         BsdfKind::Plastic => 5,
+        BsdfKind::MetallicRoughness => 6,
     }
 }
 
 pub fn gpu_material(m: &crate::scene::Material) -> GpuMaterial {
     let f0 = ((m.ior - 1.0) / (m.ior + 1.0)).powi(2) * m.specular;
+    let glossy_floor = matches!(
+        m.kind,
+        BsdfKind::RoughConductor | BsdfKind::MetallicRoughness
+    );
+    let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
+        AlphaMode::Opaque => (0, 0.0),
+        AlphaMode::Mask(cutoff) => (1, cutoff),
+        AlphaMode::Blend => (2, 0.0),
+    };
+    let normal_scale = m.textures.normal.map_or(1.0, |(_, s)| s);
     GpuMaterial {
-        base_color: m.base_color.extend(1.0).to_array(),
-        emission: m.emission.extend(0.0).to_array(),
-        alpha: (m.roughness * m.roughness).max(if m.kind == BsdfKind::RoughConductor {
-            1e-3
-        } else {
-            0.0
-        }),
+        base_color: m.base_color.extend(m.alpha).to_array(),
+        emission: m.emission.extend(normal_scale).to_array(),
+        alpha: (m.roughness * m.roughness).max(if glossy_floor { 1e-3 } else { 0.0 }),
         ior: m.ior,
         coat_f0: f0.clamp(0.0, 1.0),
         kind: bsdf_code(m.kind),
         double_sided: m.double_sided as u32,
-        pad: [0; 3],
+        metallic: m.metallic,
+        alpha_mode,
+        alpha_cutoff,
     }
 }
 
@@ -134,11 +146,14 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 
 impl SceneBuffers {
     /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
-    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 6] {
+    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 8] {
         let n = scene.triangles.len() as u64;
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
+        let [textures, attributes] = texture_buffers::needs(scene);
         [
+            textures,
+            attributes,
             SizeNeed::new(
                 "bvh_nodes",
                 bvh.nodes.len() as u64,
@@ -232,6 +247,17 @@ impl SceneBuffers {
             materials: make("materials", bytemuck::cast_slice(&materials))?,
             lights: make("lights", bytemuck::cast_slice(&lights))?,
             light_cdf: make("light_cdf", bytemuck::cast_slice(&cdf))?,
+            texture_data: make(
+                "texture_data",
+                bytemuck::cast_slice(&texture_buffers::texture_data(scene)),
+            )?,
+            tri_attributes: make(
+                "tri_attributes",
+                bytemuck::cast_slice(&texture_buffers::triangle_attributes(
+                    scene,
+                    &bvh.triangle_order,
+                )),
+            )?,
             light_count,
             background_light: set.background.map(|b| b as u32),
             bytes,

@@ -7,13 +7,14 @@ use crate::scene::lights::{LightKind, LightSet};
 use crate::scene::{BsdfKind, PunctualLight, Scene};
 
 /// The override constants, in the order of the bits of `FeatureSet::bsdfs` and `::lights`.
-const BSDF_CONSTANTS: [(&str, BsdfKind); 6] = [
+const BSDF_CONSTANTS: [(&str, BsdfKind); 7] = [
     ("HAS_LAMBERT", BsdfKind::Lambert),
     ("HAS_SMOOTH_CONDUCTOR", BsdfKind::SmoothConductor),
     ("HAS_ROUGH_CONDUCTOR", BsdfKind::RoughConductor),
     ("HAS_SMOOTH_DIELECTRIC", BsdfKind::SmoothDielectric),
     ("HAS_THIN_DIELECTRIC", BsdfKind::ThinDielectric),
     ("HAS_PLASTIC", BsdfKind::Plastic),
+    ("HAS_METALLIC_ROUGHNESS", BsdfKind::MetallicRoughness),
 ];
 const LIGHT_CONSTANTS: [&str; 5] = [
     "HAS_AREA_LIGHTS",
@@ -32,6 +33,12 @@ pub struct FeatureSet {
     /// Some surface reflects or transmits light (a non-black base colour, or a dielectric).
     /// Without one, no path has a second segment.
     pub scatters: bool,
+    /// Some material has a texture, or some vertex a colour (HAS_TEXTURES).
+    pub textures: bool,
+    /// Some material has a normal map (HAS_NORMAL_MAPS).
+    pub normal_maps: bool,
+    /// Some material is alphaMode MASK or BLEND (HAS_ALPHA: coverage tests in traversal).
+    pub alpha: bool,
 }
 
 /// Which kernels to build: for the scene, or the unspecialised ones.
@@ -70,6 +77,9 @@ impl FeatureSet {
             bsdfs: (1 << BSDF_CONSTANTS.len()) - 1,
             lights: (1 << LIGHT_CONSTANTS.len()) - 1,
             scatters: true,
+            textures: true,
+            normal_maps: true,
+            alpha: true,
         }
     }
 
@@ -92,12 +102,33 @@ impl FeatureSet {
                 || matches!(
                     m.kind,
                     BsdfKind::SmoothDielectric | BsdfKind::ThinDielectric | BsdfKind::Plastic
-                ))
+                )
+                || m.textures.base_color.is_some())
         });
+        let textured = |m: &crate::scene::Material| m.textures.any();
+        let textures = !scene.attributes.is_empty()
+            || scene
+                .materials
+                .iter()
+                .zip(&used)
+                .any(|(m, u)| *u && textured(m));
+        let normal_maps = scene
+            .materials
+            .iter()
+            .zip(&used)
+            .any(|(m, u)| *u && m.textures.normal.is_some());
+        let alpha = scene
+            .materials
+            .iter()
+            .zip(&used)
+            .any(|(m, u)| *u && m.alpha_mode != crate::scene::AlphaMode::Opaque);
         FeatureSet {
             bsdfs,
             lights,
             scatters,
+            textures,
+            normal_maps,
+            alpha,
         }
     }
 
@@ -131,6 +162,7 @@ impl FeatureSet {
             BsdfKind::Lambert,
             BsdfKind::RoughConductor,
             BsdfKind::Plastic,
+            BsdfKind::MetallicRoughness,
         ]
         .iter()
         .any(|&k| self.has_bsdf(k));
@@ -157,7 +189,12 @@ impl FeatureSet {
             .iter()
             .enumerate()
             .map(|(i, name)| (*name, f64::from(self.lights >> i & 1)));
-        bsdfs.chain(lights).collect()
+        let surfaces = [
+            ("HAS_TEXTURES", f64::from(u8::from(self.textures))),
+            ("HAS_NORMAL_MAPS", f64::from(u8::from(self.normal_maps))),
+            ("HAS_ALPHA", f64::from(u8::from(self.alpha))),
+        ];
+        bsdfs.chain(lights).chain(surfaces).collect()
     }
 
     /// For logs and stats, e.g. "lambert+smooth_conductor / area".
@@ -181,7 +218,17 @@ impl FeatureSet {
             .filter(|(i, _)| self.lights >> i & 1 == 1)
             .map(|(_, n)| n.trim_start_matches("HAS_"))
             .collect();
-        format!("{} / {}", on(bsdfs), on(lights)).to_lowercase()
+        let mut label = format!("{} / {}", on(bsdfs), on(lights)).to_lowercase();
+        if self.textures {
+            label += " / textures";
+        }
+        if self.normal_maps {
+            label += "+normal_maps";
+        }
+        if self.alpha {
+            label += " / alpha";
+        }
+        label
     }
 }
 
@@ -207,7 +254,8 @@ mod tests {
             "lambert+smooth_conductor+smooth_dielectric / area_lights"
         );
         let c = f.constants();
-        assert_eq!(c.len(), 11);
+        assert_eq!(c.len(), 15);
+        assert!(c.contains(&("HAS_TEXTURES", 0.0)) && c.contains(&("HAS_NORMAL_MAPS", 0.0)));
         assert!(c.contains(&("HAS_PLASTIC", 0.0)) && c.contains(&("HAS_LAMBERT", 1.0)));
         assert!(
             FeatureSet::full()

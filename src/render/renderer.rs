@@ -338,6 +338,8 @@ impl Renderer {
                 entry(4, &scene_buffers.materials),
                 entry(5, &scene_buffers.lights),
                 entry(6, &scene_buffers.light_cdf),
+                entry(7, &scene_buffers.texture_data),
+                entry(8, &scene_buffers.tri_attributes),
             ],
         });
         let state_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

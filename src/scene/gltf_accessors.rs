@@ -101,6 +101,105 @@ impl Importer<'_> {
         })
     }
 
+    /// Reads a VEC2, VEC3 or VEC4 accessor (any component type, normalised or not) into
+    /// Vec4s, the missing components filled from `fill`.
+    pub(super) fn read_vecs(
+        &self,
+        acc: &gltf::Accessor,
+        what: &str,
+        allowed: &[Dimensions],
+        fill: Vec4,
+    ) -> Res<Vec<Vec4>> {
+        let dims = acc.dimensions();
+        if !allowed.contains(&dims) {
+            return Err(format!(
+                "accessor {} ({what}): type {dims:?}, expected one of {allowed:?}",
+                acc.index()
+            ));
+        }
+        let n = dims.multiplicity();
+        let (dt, norm) = (acc.data_type(), acc.normalized());
+        let cs = component_size(dt);
+        self.read_accessor(acc, what, fill, &|b| {
+            let mut v = fill;
+            for i in 0..n {
+                v[i] = read_float(&b[i * cs..(i + 1) * cs], dt, norm);
+            }
+            v
+        })
+    }
+
+    /// TEXCOORD_0/1 and COLOR_0 of a primitive, or None when it has none of them.
+    pub(super) fn read_vertex_attributes(
+        &self,
+        prim: &gltf::Primitive,
+        here: &str,
+        nverts: usize,
+    ) -> Res<Option<Vec<VertexAttributes>>> {
+        let mut out: Option<Vec<VertexAttributes>> = None;
+        let read =
+            |semantic: Semantic, dims: &[Dimensions], fill: Vec4| -> Res<Option<Vec<Vec4>>> {
+                let Some(acc) = prim.get(&semantic) else {
+                    return Ok(None);
+                };
+                let what = format!("{semantic:?} of {here}");
+                let v = self.read_vecs(&acc, &what, dims, fill)?;
+                if v.len() != nverts {
+                    return Err(format!(
+                        "accessor {} ({what}): {} elements for {nverts} positions",
+                        acc.index(),
+                        v.len()
+                    ));
+                }
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(format!(
+                        "accessor {} ({what}): element {i} is not finite",
+                        acc.index()
+                    ));
+                }
+                Ok(Some(v))
+            };
+        for set in 0..2u32 {
+            if let Some(uv) = read(Semantic::TexCoords(set), &[Dimensions::Vec2], Vec4::ZERO)? {
+                let a = out.get_or_insert_with(|| vec![VertexAttributes::default(); nverts]);
+                a.iter_mut()
+                    .zip(uv)
+                    .for_each(|(a, t)| a.uv[set as usize] = Vec2::new(t.x, t.y));
+            }
+        }
+        let color_dims = [Dimensions::Vec3, Dimensions::Vec4];
+        if let Some(c) = read(Semantic::Colors(0), &color_dims, Vec4::ONE)? {
+            let a = out.get_or_insert_with(|| vec![VertexAttributes::default(); nverts]);
+            a.iter_mut()
+                .zip(c)
+                .for_each(|(a, c)| a.color = c.clamp(Vec4::ZERO, Vec4::ONE));
+        }
+        Ok(out)
+    }
+
+    /// TANGENT of a primitive that has NORMAL (glTF: without normals, tangents are ignored).
+    pub(super) fn read_tangents(
+        &self,
+        prim: &gltf::Primitive,
+        here: &str,
+        nverts: usize,
+    ) -> Res<Option<Vec<Vec4>>> {
+        let (Some(acc), Some(_)) = (prim.get(&Semantic::Tangents), prim.get(&Semantic::Normals))
+        else {
+            return Ok(None);
+        };
+        let what = format!("TANGENT of {here}");
+        let t = self.read_vecs(&acc, &what, &[Dimensions::Vec4], Vec4::ZERO)?;
+        if t.len() != nverts {
+            return Err(format!(
+                "accessor {} ({what}): {} tangents for {nverts} positions",
+                acc.index(),
+                t.len()
+            ));
+        }
+        Ok(Some(t))
+    }
+
     pub(super) fn read_indices(&self, acc: &gltf::Accessor, what: &str) -> Res<Vec<u32>> {
         let dt = acc.data_type();
         if acc.dimensions() != Dimensions::Scalar

@@ -23,7 +23,8 @@ use super::gltf_uris::{MemorySource, SceneFolder, UriSource, check_image_uris, r
 use super::limits::{
     MAX_DECLARED_BUFFER_BYTES, SizeLimits, SizeNeed, check_scene_size, human_bytes,
 };
-use super::{Aabb, BsdfKind, Camera, Material, PunctualLight, Scene, Triangle};
+use super::{Aabb, BsdfKind, Camera, Material, PunctualLight, Scene, Triangle, VertexAttributes};
+use glam::Vec2;
 
 /// Extensions this importer understands (all others are ignored with a warning, or rejected
 /// when required).
@@ -34,6 +35,7 @@ pub(super) const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_volume",
     "KHR_materials_specular",
     "KHR_lights_punctual",
+    "KHR_texture_transform",
 ];
 
 /// Vertical field of view of the camera made up when the file has none.
@@ -165,7 +167,10 @@ fn load(
         positions: Vec::new(),
         normals: Vec::new(),
         triangles: Vec::new(),
+        attributes: Vec::new(),
+        tangents: Vec::new(),
         materials: Vec::new(),
+        textures: Vec::new(),
         lights: Vec::new(),
         camera,
         background: opts.background,
@@ -174,6 +179,8 @@ fn load(
     let mut imp = Importer {
         label,
         doc: &doc,
+        resolve,
+        texture_index: BTreeMap::new(),
         buffers,
         s: scene,
         default_material: None,
@@ -184,6 +191,14 @@ fn load(
     imp.walk_nodes()?;
     if imp.s.triangles.is_empty() {
         return Err("no triangles in the scene".into());
+    }
+    if !imp.s.attributes.is_empty() {
+        let n = imp.s.positions.len();
+        imp.s.attributes.resize(n, VertexAttributes::default());
+    }
+    if !imp.s.tangents.is_empty() {
+        let n = imp.s.triangles.len();
+        imp.s.tangents.resize(n, [Vec4::ZERO; 3]);
     }
     imp.s.bounds = imp.s.positions.iter().fold(Aabb::EMPTY, |mut b, &p| {
         b.grow(p);
@@ -198,12 +213,18 @@ fn load(
         ));
     }
     imp.s.camera = imp.pick_camera(opts.camera.as_deref())?;
+    imp.load_textures()?;
     Ok(imp.s)
 }
 
 struct Importer<'a> {
     label: &'a str,
     doc: &'a gltf::Document,
+    /// Where external image files are read from.
+    resolve: &'a dyn UriSource,
+    /// glTF texture index → index into Scene::textures, for the textures referenced so far
+    /// (decoded by `load_textures` once the geometry is in).
+    texture_index: BTreeMap<usize, u32>,
     buffers: Vec<Vec<u8>>,
     /// The scene being filled (camera and bounds are set last).
     s: Scene,
@@ -242,7 +263,8 @@ impl Importer<'_> {
                 largest = (share, format!("{name} × {k}"));
             }
         }
-        let (tri, vert) = (size_of::<Triangle>() as u64, 2 * size_of::<Vec3>() as u64);
+        let tri = size_of::<Triangle>() as u64;
+        let vert = (2 * size_of::<Vec3>() + size_of::<VertexAttributes>()) as u64;
         let needs = [
             SizeNeed::new("the scene's triangles", tris, tri),
             SizeNeed::new("the scene's vertices (position and normal)", verts, vert),
@@ -334,6 +356,8 @@ impl Importer<'_> {
                 }
                 None => None,
             };
+            let mut attributes = self.read_vertex_attributes(&prim, &here, nverts)?;
+            let given_tangents = self.read_tangents(&prim, &here, nverts)?;
             let mut indices = match prim.indices() {
                 Some(acc) => {
                     let what = format!("indices of {here}");
@@ -369,12 +393,16 @@ impl Importer<'_> {
                     "{here} (in {node}): vertex {v} is not finite in world space"
                 ));
             }
+            let flat = normals.is_none();
             // World normals; None where missing, zero or not finite (fixed from the faces below).
             let nrm: Vec<Option<Vec3>> = match normals {
                 Some(n) => n.iter().map(|&n| unit(normal_matrix * n)).collect(),
                 None => {
                     // Flat normals: one vertex per triangle corner.
                     pos = indices.iter().map(|&i| pos[i as usize]).collect();
+                    if let Some(a) = &mut attributes {
+                        *a = indices.iter().map(|&i| a[i as usize]).collect();
+                    }
                     indices = (0..pos.len() as u32).collect();
                     vec![None; pos.len()]
                 }
@@ -397,10 +425,21 @@ impl Importer<'_> {
             }
             let fixed =
                 |(n, f): (Option<Vec3>, &Vec3)| n.unwrap_or_else(|| unit(*f).unwrap_or(Vec3::Z));
+            let first_triangle = self.s.triangles.len() - indices.len() / 3;
             self.s
                 .normals
                 .extend(nrm.into_iter().zip(&face_sum).map(fixed));
             self.s.positions.extend_from_slice(&pos);
+            if let Some(a) = attributes {
+                self.s.attributes.resize(base, VertexAttributes::default());
+                self.s.attributes.extend(a);
+            }
+            let normal_map = self.s.materials[material as usize].textures.normal;
+            if let Some((map, _)) = normal_map {
+                let given = given_tangents.map(|t| (t, world, flip));
+                let given = given.as_ref().filter(|_| !flat);
+                self.add_tangents(first_triangle, base, map.texcoord as usize, given);
+            }
         }
         Ok(())
     }
@@ -560,6 +599,10 @@ mod accessors;
 mod cameras;
 #[path = "gltf_materials.rs"]
 mod materials;
+#[path = "gltf_tangents.rs"]
+mod tangents;
 #[cfg(test)]
 #[path = "gltf_import_tests.rs"]
 mod tests;
+#[path = "gltf_textures.rs"]
+pub(crate) mod textures;

@@ -6,6 +6,9 @@ use serde_json::{Value, json};
 #[path = "gltf_untrusted_tests.rs"]
 mod untrusted;
 
+#[path = "gltf_texture_tests.rs"]
+mod textures;
+
 const QUAD: [[f32; 3]; 4] = [
     [0.0, 0.0, 0.0],
     [1.0, 0.0, 0.0],
@@ -531,13 +534,18 @@ fn material_mapping() {
         [
             Lambert,
             SmoothConductor,
-            RoughConductor,
+            MetallicRoughness,
             SmoothDielectric,
             ThinDielectric,
-            Plastic,
+            MetallicRoughness,
             RoughConductor,
             RoughConductor
         ]
+    );
+    // Fractional metallic is kept, not rounded.
+    assert_eq!(
+        (s.materials[2].metallic, s.materials[5].metallic),
+        (0.7, 0.2)
     );
     assert!(close(s.materials[1].base_color, Vec3::new(0.9, 0.8, 0.7)));
     assert_eq!(s.materials[3].ior, 1.33);

@@ -1,43 +1,93 @@
-//! glTF materials onto the renderer's BSDFs (DESIGN.md, "Materials"), and the warning for
-//! the textures that are not supported yet.
+//! glTF materials onto the renderer's BSDFs (DESIGN.md, "Materials"), with their textures,
+//! and the warnings for what is still ignored.
 
 use super::*;
+use crate::scene::textures::{AlphaMode, MaterialTextures};
+
+/// Material texture slots that the renderer does not read. occlusionTexture is left out on
+/// purpose: a path tracer computes occlusion, so it is not needed and not warned about.
+const IGNORED_TEXTURES: &[&str] = &[
+    "specularTexture",
+    "specularColorTexture",
+    "transmissionTexture",
+    "thicknessTexture",
+];
 
 impl Importer<'_> {
     /// Converts every glTF material, in order, so glTF material i is Scene::materials[i].
     pub(super) fn convert_materials(&mut self) -> Res<()> {
-        let mut textures = BTreeMap::new();
-        for m in self.doc.materials() {
+        let mut ignored = BTreeMap::new();
+        let materials: Vec<gltf::Material> = self.doc.materials().collect();
+        for m in materials {
             let what = quoted(m.name(), "material", m.index().unwrap_or(0));
             let json = &self.doc.as_json().materials[m.index().unwrap_or(0)];
             for kind in texture_keys(&serde_json::to_value(json).unwrap_or_default()) {
-                textures.entry(kind).or_insert_with(|| what.clone());
+                if IGNORED_TEXTURES.contains(&kind.as_str()) {
+                    ignored.entry(kind).or_insert_with(|| what.clone());
+                }
             }
-            let material = convert_material(&m, &what, self.label)?;
+            let mut material = convert_material(&m, &what, self.label)?;
+            material.textures = self.material_textures(&m, &what)?;
+            if material.textures.metallic_roughness.is_some()
+                && material.metallic > 0.0
+                && !matches!(
+                    material.kind,
+                    BsdfKind::SmoothDielectric | BsdfKind::ThinDielectric
+                )
+            {
+                // Metallic varies per texel: only the full BRDF covers every value.
+                material.kind = BsdfKind::MetallicRoughness;
+            }
             self.s.materials.push(material);
         }
-        for (kind, material) in textures {
+        for (kind, material) in ignored {
             log::warn!(
-                "{}: {kind} (first used by {material}) is ignored: textures are not supported yet",
+                "{}: {kind} (first used by {material}) is ignored: not supported yet",
                 self.label
             );
         }
         Ok(())
     }
 
+    /// The textures of material `m`, loaded on first use.
+    fn material_textures(&mut self, m: &gltf::Material, what: &str) -> Res<MaterialTextures> {
+        let pbr = m.pbr_metallic_roughness();
+        let mut out = MaterialTextures::default();
+        if let Some(i) = pbr.base_color_texture() {
+            let w = format!("{what}: baseColorTexture");
+            let t = i.extension_value("KHR_texture_transform");
+            out.base_color = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
+        }
+        if let Some(i) = pbr.metallic_roughness_texture() {
+            let w = format!("{what}: metallicRoughnessTexture");
+            let t = i.extension_value("KHR_texture_transform");
+            out.metallic_roughness = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
+        }
+        if let Some(i) = m.normal_texture() {
+            let w = format!("{what}: normalTexture");
+            let t = i.extension_value("KHR_texture_transform");
+            let scale = i.scale();
+            if !scale.is_finite() {
+                return Err(format!("{w}: scale is not finite"));
+            }
+            out.normal = Some((self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?, scale));
+        }
+        if let Some(i) = m.emissive_texture() {
+            let w = format!("{what}: emissiveTexture");
+            let t = i.extension_value("KHR_texture_transform");
+            out.emissive = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
+        }
+        Ok(out)
+    }
+
     /// The glTF default material (metallic 1, roughness 1, white), added once when first used.
     pub(super) fn default_material(&mut self) -> u32 {
         *self.default_material.get_or_insert_with(|| {
-            self.s.materials.push(Material {
-                name: "glTF default".into(),
-                kind: BsdfKind::RoughConductor,
-                base_color: Vec3::ONE,
-                roughness: 1.0,
-                ior: 1.5,
-                specular: 1.0,
-                emission: Vec3::ZERO,
-                double_sided: false,
-            });
+            self.s.materials.push(Material::new(
+                "glTF default",
+                BsdfKind::RoughConductor,
+                Vec3::ONE,
+            ));
             self.s.materials.len() as u32 - 1
         })
     }
@@ -87,29 +137,27 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         ior = 1.5;
     }
     let fractional = |v: f32| v > 0.0 && v < 1.0;
-    let mut rounded = Vec::new();
-    if fractional(metallic) {
-        rounded.push(format!(
-            "metallic {metallic} to {}",
-            u8::from(metallic >= 0.5)
-        ));
-    }
     if fractional(transmission) {
         let to = u8::from(transmission >= 0.5);
-        rounded.push(format!("transmission {transmission} to {to}"));
-    }
-    if !rounded.is_empty() {
-        let rounded = rounded.join(" and ");
-        log::warn!("{label}: {what}: rounded {rounded} (only 0 or 1 are supported)");
+        log::warn!(
+            "{label}: {what}: rounded transmission {transmission} to {to} (only 0 or 1 are supported)"
+        );
     }
     let roughness = roughness.clamp(0.0, 1.0);
+    let metallic = metallic.clamp(0.0, 1.0);
     let kind = match () {
-        _ if metallic >= 0.5 && roughness < 1e-3 => BsdfKind::SmoothConductor,
-        _ if metallic >= 0.5 => BsdfKind::RoughConductor,
         _ if transmission >= 0.5 && m.volume().is_some() => BsdfKind::SmoothDielectric,
         _ if transmission >= 0.5 => BsdfKind::ThinDielectric,
+        _ if fractional(metallic) => BsdfKind::MetallicRoughness,
+        _ if metallic == 1.0 && roughness < 1e-3 => BsdfKind::SmoothConductor,
+        _ if metallic == 1.0 => BsdfKind::RoughConductor,
         _ if specular == 0.0 => BsdfKind::Lambert,
         _ => BsdfKind::Plastic,
+    };
+    let alpha_mode = match m.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+        gltf::material::AlphaMode::Mask => AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5)),
+        gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };
     Ok(Material {
         name: m.name().map_or_else(|| what.to_string(), str::to_string),
@@ -120,5 +168,9 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         specular: specular.max(0.0),
         emission: emission.max(Vec3::ZERO),
         double_sided: m.double_sided(),
+        metallic,
+        alpha: bc[3].clamp(0.0, 1.0),
+        alpha_mode,
+        textures: MaterialTextures::default(),
     })
 }

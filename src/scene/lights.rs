@@ -57,6 +57,43 @@ pub fn scene_sphere(scene: &Scene) -> (Vec3, f32) {
     (c, (0.5 * scene.bounds.extent().length()).max(1e-6))
 }
 
+/// The mean emitted radiance over triangle `i`: the material's emission, times the mean of its
+/// emissive texture over the triangle where it has one (a stratified grid of barycentric
+/// points, about one per covered texel, 4 to 4096 of them). Computed once at load, it sets
+/// the triangle's share of the light picks; a triangle whose texels are all black has no
+/// power and is left out of the distribution.
+pub fn mean_emission(scene: &Scene, i: usize) -> Vec3 {
+    let m = &scene.materials[scene.triangles[i].material as usize];
+    let Some(r) = m.textures.emissive else {
+        return m.emission;
+    };
+    let tex = &scene.textures[r.texture as usize];
+    let uv_of = |k: usize| {
+        let v = scene.triangles[i].indices[k] as usize;
+        let uv = scene
+            .attributes
+            .get(v)
+            .map_or(glam::Vec2::ZERO, |a| a.uv[r.texcoord as usize]);
+        r.apply(uv)
+    };
+    let (a, b, c) = (uv_of(0), uv_of(1), uv_of(2));
+    let size = glam::Vec2::new(tex.width as f32, tex.height as f32);
+    let texels = 0.5 * ((b - a) * size).perp_dot((c - a) * size).abs();
+    // n × n cells of the unit square folded onto the triangle (square_to_triangle's map).
+    let n = (texels.sqrt().ceil() as usize).clamp(2, 64);
+    let mut sum = glam::Vec4::ZERO;
+    for y in 0..n {
+        for x in 0..n {
+            let (u0, u1) = ((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+            let su = u0.sqrt();
+            let (b1, b2) = (1.0 - su, u1 * su);
+            let uv = (1.0 - b1 - b2) * a + b1 * b + b2 * c;
+            sum += tex.sample(uv, true);
+        }
+    }
+    m.emission * (sum.truncate() / (n * n) as f32)
+}
+
 impl LightSet {
     pub fn build(scene: &Scene) -> LightSet {
         use std::f32::consts::PI;
@@ -74,6 +111,7 @@ impl LightSet {
                 continue;
             }
             let sides = if m.double_sided { 2.0 } else { 1.0 };
+            let mean = mean_emission(scene, i);
             set.push(
                 LightKind::Area {
                     triangle: i as u32,
@@ -81,7 +119,7 @@ impl LightSet {
                     radiance: m.emission,
                     double_sided: m.double_sided,
                 },
-                luminance(m.emission) * area * PI * sides,
+                luminance(mean) * area * PI * sides,
             );
         }
         if set.skipped_degenerate > 0 {

@@ -12,8 +12,10 @@ mod gltf_uris;
 pub mod lights;
 pub mod limits;
 mod ray_triangle;
+pub mod textures;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
+pub use textures::{AlphaMode, MaterialTextures, Texture, TextureRef};
 
 pub use gltf_import::{LoadOptions, load_gltf, load_gltf_from_memory};
 
@@ -92,6 +94,9 @@ pub enum BsdfKind {
     /// ior and specularFactor; GGX alpha = roughness², or a smooth coat at roughness 0) over
     /// a Lambertian base.
     Plastic,
+    /// The full glTF metallic-roughness BRDF (glTF 2.0 Appendix B) for fractional or
+    /// textured metallic: mix(plastic, GGX conductor with F0 = base colour, metallic).
+    MetallicRoughness,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -110,11 +115,57 @@ pub struct Material {
     pub emission: Vec3,
     /// Emission and shading on both faces. Otherwise emission leaves the front face only.
     pub double_sided: bool,
+    /// glTF metallic factor (fractional only for [`BsdfKind::MetallicRoughness`]).
+    pub metallic: f32,
+    /// The base colour factor's alpha (coverage; only used when `alpha_mode` is not opaque).
+    pub alpha: f32,
+    pub alpha_mode: AlphaMode,
+    /// The textures that vary the factors above over the surface.
+    pub textures: MaterialTextures,
 }
 
 impl Material {
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
+    }
+
+    /// A plain material of `kind` and `base_color` with the glTF defaults otherwise.
+    pub fn new(name: &str, kind: BsdfKind, base_color: Vec3) -> Material {
+        Material {
+            name: name.into(),
+            kind,
+            base_color,
+            roughness: 1.0,
+            ior: 1.5,
+            specular: 1.0,
+            emission: Vec3::ZERO,
+            double_sided: false,
+            metallic: match kind {
+                BsdfKind::SmoothConductor | BsdfKind::RoughConductor => 1.0,
+                _ => 0.0,
+            },
+            alpha: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            textures: MaterialTextures::default(),
+        }
+    }
+}
+
+/// The per-vertex attributes that only textured or vertex-coloured scenes need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VertexAttributes {
+    /// TEXCOORD_0 and TEXCOORD_1 (zero where missing).
+    pub uv: [Vec2; 2],
+    /// COLOR_0, linear RGBA (white where missing).
+    pub color: Vec4,
+}
+
+impl Default for VertexAttributes {
+    fn default() -> Self {
+        VertexAttributes {
+            uv: [Vec2::ZERO; 2],
+            color: Vec4::ONE,
+        }
     }
 }
 
@@ -159,7 +210,14 @@ pub struct Scene {
     /// Unit shading normals, one per position (flat normals were generated where missing).
     pub normals: Vec<Vec3>,
     pub triangles: Vec<Triangle>,
+    /// Texture coordinates and vertex colours, one per position.
+    pub attributes: Vec<VertexAttributes>,
+    /// Per triangle corner: the unit tangent (xyz) and bitangent sign (w) for normal maps,
+    /// from TANGENT or generated (MikkTSpace). Empty when no material has a normal map.
+    pub tangents: Vec<[Vec4; 3]>,
     pub materials: Vec<Material>,
+    /// The images the materials' [`TextureRef`]s point to, decoded.
+    pub textures: Vec<Texture>,
     pub lights: Vec<PunctualLight>,
     pub camera: Camera,
     /// Constant environment radiance (an infinite light), if any.

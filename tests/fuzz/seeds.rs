@@ -110,8 +110,30 @@ fn materials() -> Value {
         {"name": "glass", "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1},
          "KHR_materials_volume": {}, "KHR_materials_ior": {"ior": 1.33}}},
         {"name": "mirror", "pbrMetallicRoughness": {"metallicFactor": 1, "roughnessFactor": 0,
-         "baseColorTexture": {"index": 0}}}
+         "baseColorTexture": {"index": 0}}},
+        {"name": "textured", "alphaMode": "MASK", "alphaCutoff": 0.3,
+         "pbrMetallicRoughness": {"metallicFactor": 0.4, "roughnessFactor": 0.6,
+            "baseColorTexture": {"index": 0, "texCoord": 0, "extensions": {"KHR_texture_transform":
+                {"offset": [0.1, 0.2], "rotation": 0.3, "scale": [2, 2]}}},
+            "metallicRoughnessTexture": {"index": 0}},
+         "normalTexture": {"index": 0, "scale": 0.7},
+         "emissiveTexture": {"index": 0}, "emissiveFactor": [0.5, 0.5, 0.5]}
     ])
+}
+
+/// A 2 × 2 RGBA PNG (red, green, blue, half-transparent white) as a data: URI.
+fn png_data_uri() -> String {
+    let texels: [[u8; 4]; 4] = [
+        [255, 0, 0, 255],
+        [0, 255, 0, 255],
+        [0, 0, 255, 255],
+        [255, 255, 255, 128],
+    ];
+    let img = image::RgbaImage::from_raw(2, 2, texels.concat()).unwrap();
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    format!("data:image/png;base64,{}", base64(&png))
 }
 
 /// Named seeds: (file name, bytes). GLB seeds carry their buffer in the BIN chunk; the others
@@ -176,13 +198,26 @@ pub fn seeds() -> Vec<(String, Vec<u8>)> {
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}},
                     {"type": "orthographic", "orthographic":
                         {"xmag": 1, "ymag": 1, "znear": 0.1, "zfar": 10}}],
-        "images": [{"uri": "data:image/png;base64,AAAA"}],
+        "images": [{"uri": png_data_uri()}],
         "textures": [{"source": 0}],
         "scenes": [{"nodes": [0, 4]}], "scene": 0,
     });
-    let quad = json!({"meshes": [{"primitives": [prim(p, 0)]}], "materials": materials(),
+    let uv = bin.data.len();
+    bin.data.extend(
+        [0.0f32, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0]
+            .iter()
+            .flat_map(|f| f.to_le_bytes()),
+    );
+    bin.views
+        .push(json!({"buffer": 0, "byteOffset": uv, "byteLength": 32}));
+    bin.accessors.push(json!({"bufferView": bin.views.len() - 1, "componentType": 5126, "count": 4, "type": "VEC2"}));
+    let uv = bin.accessors.len() - 1;
+    let mut textured = prim(p, 4);
+    textured["attributes"]["TEXCOORD_0"] = json!(uv);
+    let quad = json!({"meshes": [{"primitives": [prim(p, 0), textured]}], "materials": materials(),
+                      "extensionsUsed": ["KHR_texture_transform"],
                       "nodes": [{"mesh": 0}], "textures": [{"source": 0}],
-                      "images": [{"uri": "albedo.png"}]});
+                      "images": [{"uri": png_data_uri()}]});
     // Two attributes interleaved in one view with a byte stride.
     let mut inter = Bin::default();
     let data: Vec<u8> = QUAD

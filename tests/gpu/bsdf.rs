@@ -1,7 +1,7 @@
 //! BSDF unit tests on the GPU: WGSL functions against Rust f64 references, sample/eval/pdf
 //! consistency, and energy conservation (albedo ≤ 1) for every kind.
 
-use crate::harness::{TestRng, run_pure, wgsl_material};
+use crate::harness::{TestRng, run_pure, wgsl_material, wgsl_metallic_material};
 
 fn fresnel_dielectric_f64(cos_i: f64, eta: f64) -> f64 {
     let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
@@ -126,6 +126,27 @@ fn cases() -> Vec<Case> {
         Case {
             name: "rough plastic",
             material: wgsl_material(5, [1.0, 1.0, 1.0], 0.3, 1.5, 0.04),
+            smooth: true,
+            lossless: false,
+            mode: 0,
+        },
+        Case {
+            name: "metallic-roughness, metallic 0.5",
+            material: wgsl_metallic_material(6, [1.0, 1.0, 1.0], 0.2, 0.04, 0.5),
+            smooth: true,
+            lossless: false,
+            mode: 0,
+        },
+        Case {
+            name: "metallic-roughness, metallic 0.1, glossy (alpha 0.01)",
+            material: wgsl_metallic_material(6, [0.9, 0.6, 0.3], 0.01, 0.04, 0.1),
+            smooth: true,
+            lossless: false,
+            mode: 0,
+        },
+        Case {
+            name: "metallic-roughness, metallic 0.9, rough",
+            material: wgsl_metallic_material(6, [1.0, 1.0, 1.0], 0.8, 0.04, 0.9),
             smooth: true,
             lossless: false,
             mode: 0,

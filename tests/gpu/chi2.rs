@@ -2,7 +2,9 @@
 //! over (cosθ, φ) bins and compared with its pdf integrated over the same bins (as Mitsuba's
 //! chi2 tests do). A cell for "no sample" checks that the pdf integrates to the valid mass.
 
-use crate::harness::{TestRng, run_pure, run_with_scene, scene_renderer, wgsl_material};
+use crate::harness::{
+    TestRng, run_pure, run_with_scene, scene_renderer, wgsl_material, wgsl_metallic_material,
+};
 use crate::scenes;
 use bidir::scene::BsdfKind;
 use bidir::scene::bvh::intersect_triangle_watertight;
@@ -194,6 +196,24 @@ fn chi2_rough_plastic_mixture() {
         &bsdf_body(&m, Vec3::new(0.6, 0.0, 0.5)),
         default_grid(),
     );
+}
+
+#[test]
+fn chi2_metallic_roughness_mixture_at_several_metallic_values() {
+    for (metallic, alpha, theta_deg) in [
+        (0.3f32, 0.25f32, 40.0f32),
+        (0.7, 0.5, 70.0),
+        (0.05, 0.1, 20.0),
+    ] {
+        let t = theta_deg.to_radians();
+        let m = wgsl_metallic_material(6, [0.8, 0.5, 0.3], alpha, 0.04, metallic);
+        let name = format!("metallic-roughness {metallic} alpha {alpha} at {theta_deg} deg");
+        chi2_pure(
+            &name,
+            &bsdf_body(&m, Vec3::new(t.sin(), 0.1, t.cos())),
+            default_grid(),
+        );
+    }
 }
 
 #[test]

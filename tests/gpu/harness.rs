@@ -179,8 +179,30 @@ impl TestRng {
 
 /// A WGSL `Material` constructor expression.
 pub fn wgsl_material(kind: u32, base: [f32; 3], alpha: f32, ior: f32, coat_f0: f32) -> String {
+    wgsl_material_with(kind, base, alpha, ior, coat_f0, 0.0)
+}
+
+/// A WGSL `Material` with a metal share (the metallic-roughness kind), IOR 1.5.
+pub fn wgsl_metallic_material(
+    kind: u32,
+    base: [f32; 3],
+    alpha: f32,
+    coat_f0: f32,
+    metallic: f32,
+) -> String {
+    wgsl_material_with(kind, base, alpha, 1.5, coat_f0, metallic)
+}
+
+fn wgsl_material_with(
+    kind: u32,
+    base: [f32; 3],
+    alpha: f32,
+    ior: f32,
+    coat_f0: f32,
+    metallic: f32,
+) -> String {
     format!(
-        "Material(vec4<f32>({:?}, {:?}, {:?}, 1.0), vec4<f32>(0.0), {alpha:?}, {ior:?}, {coat_f0:?}, {kind}u, 0u, 0u, 0u, 0u)",
+        "Material(vec4<f32>({:?}, {:?}, {:?}, 1.0), vec4<f32>(0.0), {alpha:?}, {ior:?}, {coat_f0:?}, {kind}u, 0u, {metallic:?}, 0u, 0.0)",
         base[0], base[1], base[2]
     )
 }

@@ -1,6 +1,7 @@
 //! GPU tests, all on one shared device (lavapipe in CI). One binary with modules, so wgpu is
 //! linked once. A missing adapter fails these tests; it never skips them.
 
+mod gltf_builder;
 mod harness;
 mod scenes;
 
@@ -19,4 +20,5 @@ mod mis;
 mod render;
 mod scene_limits;
 mod splats;
+mod textures;
 mod viewer;

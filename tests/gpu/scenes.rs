@@ -5,14 +5,8 @@ use glam::{Mat4, Vec3};
 
 pub fn material(kind: BsdfKind, base: Vec3, emission: Vec3) -> Material {
     Material {
-        name: format!("{kind:?}"),
-        kind,
-        base_color: base,
-        roughness: 1.0,
-        ior: 1.5,
-        specular: 1.0,
         emission,
-        double_sided: false,
+        ..Material::new(&format!("{kind:?}"), kind, base)
     }
 }
 
@@ -100,7 +94,10 @@ pub fn build(
         positions: Vec::new(),
         normals: Vec::new(),
         triangles: Vec::new(),
+        attributes: Vec::new(),
+        tangents: Vec::new(),
         materials: Vec::new(),
+        textures: Vec::new(),
         lights,
         camera,
         background,

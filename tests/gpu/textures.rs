@@ -1,0 +1,534 @@
+//! Textures on the GPU against the Rust lookup and against exact answers: a textured Lambert
+//! quad filling the frame under a uniform sky of 1, at depth 2, is its albedo, so every pixel
+//! must equal the box-filtered linear albedo of the texels under it (sRGB decoding, UV
+//! orientation, wrap modes, filtering, KHR_texture_transform, TEXCOORD_1); a constant tilted
+//! normal map renders like tilted shading normals; and PT = LT = BPT on a scene lit only by
+//! an emissive texture, with a textured, normal-mapped floor.
+
+use crate::convergence::{Chunked, assert_same_image, render_chunks};
+use crate::gltf_builder::{Gltf, camera_node, corner_uvs, quad};
+use bidir::render::Algorithm;
+use bidir::scene::textures::srgb_to_linear;
+use bidir::scene::{LoadOptions, Scene};
+use glam::{Vec2, Vec3};
+use serde_json::{Value, json};
+
+const SIZE: u32 = 32;
+
+fn sky() -> LoadOptions {
+    LoadOptions {
+        background: Some(Vec3::ONE),
+        ..Default::default()
+    }
+}
+
+/// A 4 × 4 texture of distinct colours: texel (x, y) = (60x + 20, 60y + 20, 200 − 40x).
+fn distinct_texels() -> Vec<[u8; 4]> {
+    (0..16)
+        .map(|i| {
+            let (x, y) = (i % 4, i / 4);
+            [60 * x + 20, 60 * y + 20, 200 - 40 * x, 255]
+        })
+        .collect()
+}
+
+/// The textured quad scene: `uv0`/`uv1` are the corner UV rectangles of TEXCOORD_0/1, and
+/// `texture_info` the material's baseColorTexture object (with texCoord and extensions).
+fn textured_quad(sampler: Value, uv0: [f32; 4], uv1: [f32; 4], texture_info: Value) -> Scene {
+    let mut g = Gltf::default();
+    g.png("tex.png", 4, 4, &distinct_texels());
+    let q = quad(&mut g, [0.0, 0.0, 1.0]);
+    let t0 = corner_uvs(&mut g, uv0[0], uv0[1], uv0[2], uv0[3]);
+    let t1 = corner_uvs(&mut g, uv1[0], uv1[1], uv1[2], uv1[3]);
+    let (camera, camera_node) = camera_node(1.0);
+    let rest = json!({
+        "meshes": [{"primitives": [{"attributes": {"POSITION": q.position, "NORMAL": q.normal,
+            "TEXCOORD_0": t0, "TEXCOORD_1": t1}, "indices": q.indices, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorTexture": texture_info},
+            "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}}],
+        "images": [{"uri": "tex.png"}],
+        "samplers": [sampler],
+        "textures": [{"source": 0, "sampler": 0}],
+        "cameras": [camera],
+        "nodes": [{"mesh": 0}, camera_node],
+        "extensionsUsed": ["KHR_materials_specular", "KHR_texture_transform"],
+    });
+    g.load("textured_quad", rest, &sky()).unwrap()
+}
+
+/// The expected image: per pixel the mean over 8 × 8 sub-pixel points of the Rust lookup of
+/// the loaded texture, through the material's UV set and transform.
+fn reference(scene: &Scene) -> Vec<Vec3> {
+    let m = &scene.materials[0];
+    let r = m.textures.base_color.unwrap();
+    let tex = &scene.textures[r.texture as usize];
+    // The corners' UVs of the quad (TL, TR, BR, BL in the builder's order).
+    let uv = |s: Vec2| {
+        let a = |k: usize| scene.attributes[k].uv[r.texcoord as usize];
+        // Vertices keep the file's order: 0 TL, 1 TR, 2 BR, 3 BL.
+        let top = a(0).lerp(a(1), s.x);
+        let bottom = a(3).lerp(a(2), s.x);
+        top.lerp(bottom, s.y)
+    };
+    let n = SIZE as usize;
+    (0..n * n)
+        .map(|i| {
+            let (px, py) = ((i % n) as f32, (i / n) as f32);
+            let mut sum = Vec3::ZERO;
+            for k in 0..64 {
+                let sub = Vec2::new((k % 8) as f32 + 0.5, (k / 8) as f32 + 0.5) / 8.0;
+                let s = (Vec2::new(px, py) + sub) / SIZE as f32;
+                sum += tex.sample(r.apply(uv(s)), true).truncate() * m.base_color;
+            }
+            sum / 64.0
+        })
+        .collect()
+}
+
+/// Renders with PT at depth 2 in 16 chunks and checks every pixel against `expected`: within
+/// 6 standard errors (plus 1e-3 for 8-bit and f32 rounding) everywhere, fewer than 1% of
+/// the values beyond 4, and the image mean within 4. (With 15 degrees of freedom in each
+/// variance estimate, |t| > 6 has a chance of 3e-5 per value.)
+fn assert_albedo(name: &str, scene: &Scene, expected: &[Vec3]) -> Chunked {
+    let img = render_chunks(scene, Algorithm::Pt, SIZE, 2, 16, 16);
+    let (mut d_sum, mut var_sum, mut worst) = (0.0f64, 0.0f64, (0.0f64, 0usize, 0usize));
+    let mut beyond_4 = 0;
+    for (i, e) in expected.iter().enumerate() {
+        for c in 0..3 {
+            let d = img.mean_image()[i][c] - e[c] as f64;
+            let s = img.var_of_mean_image()[i][c].sqrt();
+            d_sum += d;
+            var_sum += s * s;
+            let z = d.abs() / (6.0 * s + 1e-3);
+            if z > worst.0 {
+                worst = (z, i, c);
+            }
+            if d.abs() > 4.0 * s + 1e-3 {
+                beyond_4 += 1;
+            }
+        }
+    }
+    assert!(
+        beyond_4 * 100 < expected.len() * 3,
+        "{name}: {beyond_4} values beyond 4 standard errors"
+    );
+    let (z, i, c) = worst;
+    assert!(
+        z <= 1.0,
+        "{name}: pixel ({}, {}) channel {c} is {:.4}, expected {:.4} (± {:.4})",
+        i % SIZE as usize,
+        i / SIZE as usize,
+        img.mean_image()[i][c],
+        expected[i][c],
+        img.var_of_mean_image()[i][c].sqrt()
+    );
+    let n = (expected.len() * 3) as f64;
+    let (mean_d, mean_se) = (d_sum / n, var_sum.sqrt() / n);
+    eprintln!("{name}: image mean off by {mean_d:.2e} ± {mean_se:.2e}");
+    assert!(
+        mean_d.abs() <= 4.0 * mean_se + 1e-4,
+        "{name}: the image mean is off by {mean_d:.3e}"
+    );
+    img
+}
+
+#[test]
+fn a_textured_quad_under_a_white_sky_is_its_srgb_decoded_texels_top_left_first() {
+    let nearest = json!({"magFilter": 9728, "minFilter": 9728});
+    let scene = textured_quad(nearest, [0.0, 0.0, 1.0, 1.0], [0.0; 4], json!({"index": 0}));
+    let expected = reference(&scene);
+    // Independently of the Rust lookup: 8 × 8 pixels per texel, texel (0, 0) at the top left.
+    for (px, py) in [(2usize, 2usize), (29, 2), (2, 29), (13, 21)] {
+        let t = distinct_texels()[py / 8 * 4 + px / 8];
+        let want = Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) / 255.0;
+        let want = Vec3::new(
+            srgb_to_linear(want.x),
+            srgb_to_linear(want.y),
+            srgb_to_linear(want.z),
+        );
+        let got = expected[py * SIZE as usize + px];
+        assert!(
+            (got - want).abs().max_element() < 1e-6,
+            "({px}, {py}): {got} vs {want}"
+        );
+    }
+    assert_albedo("nearest, [0,1]²", &scene, &expected);
+}
+
+#[test]
+fn wrap_modes_and_bilinear_filtering_match_the_rust_lookup() {
+    // UV from −1 to 2: three periods, each edge mode folds them differently.
+    for (wrap_s, wrap_t) in [(10497, 33648), (33071, 10497), (33648, 33071)] {
+        let sampler = json!({"magFilter": 9729, "wrapS": wrap_s, "wrapT": wrap_t});
+        let scene = textured_quad(
+            sampler,
+            [-1.0, -1.0, 2.0, 2.0],
+            [0.0; 4],
+            json!({"index": 0}),
+        );
+        let expected = reference(&scene);
+        assert_albedo(
+            &format!("bilinear, wrap {wrap_s}/{wrap_t}"),
+            &scene,
+            &expected,
+        );
+    }
+}
+
+#[test]
+fn texcoord_1_and_a_texture_transform_pick_the_texels_they_name() {
+    let info = json!({"index": 0, "texCoord": 1, "extensions": {"KHR_texture_transform":
+        {"offset": [0.25, -0.1], "rotation": 0.4, "scale": [1.5, 0.75]}}});
+    let nearest = json!({"magFilter": 9728});
+    let scene = textured_quad(nearest, [5.0, 5.0, 6.0, 6.0], [0.1, 0.2, 0.9, 0.7], info);
+    let r = scene.materials[0].textures.base_color.unwrap();
+    assert_eq!(r.texcoord, 1);
+    let expected = reference(&scene);
+    // Without the transform, or from TEXCOORD_0, the image would differ a lot.
+    let img = assert_albedo("TEXCOORD_1 + transform", &scene, &expected);
+    let mut plain = scene.clone();
+    plain.materials[0]
+        .textures
+        .base_color
+        .as_mut()
+        .unwrap()
+        .transform = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let off: f64 = reference(&plain)
+        .iter()
+        .zip(img.mean_image())
+        .map(|(e, m)| (e.x as f64 - m[0]).abs())
+        .sum::<f64>()
+        / expected.len() as f64;
+    assert!(
+        off > 0.05,
+        "the untransformed lookup is only {off} away: the test cannot tell"
+    );
+}
+
+/// A Lambert floor under a point light off to its +X, −Y side, its shading normal tilted
+/// either by a constant normal map or by its vertex normals (so both the tangent and the
+/// bitangent direction show in the image).
+fn lit_floor(normal_map: Option<[u8; 4]>, vertex_normal: [f32; 3], tangents: bool) -> Scene {
+    let mut g = Gltf::default();
+    let q = quad(&mut g, vertex_normal);
+    let t0 = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
+    let mut attributes = json!({"POSITION": q.position, "NORMAL": q.normal, "TEXCOORD_0": t0});
+    if tangents {
+        attributes["TANGENT"] = json!(g.floats(&[[1.0, 0.0, 0.0, 1.0]; 4]));
+    }
+    let mut material = json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.8, 0.8, 0.8, 1.0]},
+        "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}});
+    let mut rest = json!({});
+    if let Some(texel) = normal_map {
+        g.png("normal.png", 2, 2, &[texel; 4]);
+        material["normalTexture"] = json!({"index": 0});
+        rest["images"] = json!([{"uri": "normal.png"}]);
+        rest["textures"] = json!([{"source": 0}]);
+    }
+    let (camera, camera_node) = camera_node(1.0);
+    rest["meshes"] =
+        json!([{"primitives": [{"attributes": attributes, "indices": q.indices, "material": 0}]}]);
+    rest["materials"] = json!([material]);
+    rest["cameras"] = json!([camera]);
+    rest["extensionsUsed"] = json!(["KHR_materials_specular", "KHR_lights_punctual"]);
+    rest["extensions"] =
+        json!({"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 2.0}]}});
+    rest["nodes"] = json!([{"mesh": 0}, camera_node,
+        {"translation": [0.9, -0.7, 0.6], "extensions": {"KHR_lights_punctual": {"light": 0}}}]);
+    g.load("lit_floor", rest, &LoadOptions::default()).unwrap()
+}
+
+#[test]
+fn a_constant_tilted_normal_map_renders_like_tilted_shading_normals() {
+    // Tangent space (0.45, −0.3, 0.84): tilted towards +X and −Y (the bitangent is +Y here).
+    let texel = [185u8, 89, 235, 255];
+    let m = Vec3::new(texel[0] as f32, texel[1] as f32, texel[2] as f32) / 255.0 * 2.0 - 1.0;
+    let tilted = m.normalize().to_array();
+    let reference = render_chunks(
+        &lit_floor(None, tilted, false),
+        Algorithm::Pt,
+        SIZE,
+        2,
+        4,
+        16,
+    );
+    for tangents in [true, false] {
+        let mapped = render_chunks(
+            &lit_floor(Some(texel), [0.0, 0.0, 1.0], tangents),
+            Algorithm::Pt,
+            SIZE,
+            2,
+            4,
+            16,
+        );
+        let name = if tangents {
+            "normal map, TANGENT"
+        } else {
+            "normal map, MikkTSpace"
+        };
+        assert_same_image(name, &mapped, &reference, &|_| true);
+    }
+    // And the tilt matters: the untilted floor is clearly different.
+    let flat = render_chunks(
+        &lit_floor(None, [0.0, 0.0, 1.0], false),
+        Algorithm::Pt,
+        SIZE,
+        2,
+        2,
+        16,
+    );
+    let (a, b) = (flat.mean_image()[500][0], reference.mean_image()[500][0]);
+    assert!(
+        (a - b).abs() > 0.05,
+        "flat {a} vs tilted {b}: the test cannot tell"
+    );
+}
+
+/// A floor with a base-colour texture and a normal map, lit only by a panel above it: with
+/// `textured`, one quad with an emissive checker texture of bright and black texels (nearest
+/// filtering, so the texture decides where light leaves); without, the same light as eight
+/// separate untextured emissive squares where the bright texels are.
+fn emissive_texture_room(textured: bool) -> Scene {
+    let mut g = Gltf::default();
+    let floor_p = g.floats(&[
+        [-1.0, 0.0, -1.0],
+        [1.0, 0.0, -1.0],
+        [1.0, 0.0, 1.0],
+        [-1.0, 0.0, 1.0],
+    ]);
+    let floor_n = g.floats(&[[0.0, 1.0, 0.0]; 4]);
+    let floor_uv = g.floats(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]);
+    let floor_i = g.indices(&[0, 2, 1, 0, 3, 2]);
+    // Texel (x, y) of the lamp covers x ∈ [−0.5 + x/4, −0.25 + x/4], z likewise with y.
+    let cells: Vec<(u16, u16)> = if textured {
+        vec![(0, 0)]
+    } else {
+        (0..16)
+            .filter(|i| (i % 4 + i / 4) % 2 == 0)
+            .map(|i| (i % 4, i / 4))
+            .collect()
+    };
+    let (mut lamp_pos, mut lamp_idx) = (Vec::new(), Vec::new());
+    for &(x, y) in &cells {
+        let (x0, z0, w) = if textured {
+            (-0.5, -0.5, 1.0)
+        } else {
+            (-0.5 + x as f32 / 4.0, -0.5 + y as f32 / 4.0, 0.25)
+        };
+        let b = lamp_pos.len() as u16;
+        lamp_pos.extend([
+            [x0, 1.0, z0],
+            [x0 + w, 1.0, z0],
+            [x0 + w, 1.0, z0 + w],
+            [x0, 1.0, z0 + w],
+        ]);
+        lamp_idx.extend([b, b + 1, b + 2, b, b + 2, b + 3]);
+    }
+    let lamp_p = g.floats(&lamp_pos);
+    let lamp_n = g.floats(&vec![[0.0, -1.0, 0.0]; lamp_pos.len()]);
+    let lamp_uv = if textured {
+        g.floats(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    } else {
+        g.floats(&vec![[0.0, 0.0]; lamp_pos.len()])
+    };
+    let lamp_i = g.indices(&lamp_idx);
+    let bright = [255u8, 220, 160].map(|c| srgb_to_linear(c as f32 / 255.0) * 3.0);
+    let mut lamp_material = json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.0, 0.0, 0.0, 1.0]},
+        "emissiveFactor": [1.0, 1.0, 1.0], "emissiveTexture": {"index": 2},
+        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 3.0}}});
+    if !textured {
+        lamp_material = json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.0, 0.0, 0.0, 1.0]},
+            "emissiveFactor": [bright[0] / 3.0, bright[1] / 3.0, bright[2] / 3.0],
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 3.0}}});
+    }
+    g.png(
+        "albedo.png",
+        2,
+        2,
+        &[
+            [230, 60, 40, 255],
+            [40, 200, 90, 255],
+            [50, 80, 220, 255],
+            [200, 200, 200, 255],
+        ],
+    );
+    g.png(
+        "normal.png",
+        2,
+        1,
+        &[[160, 128, 230, 255], [100, 150, 220, 255]],
+    );
+    g.png(
+        "glow.png",
+        4,
+        4,
+        &(0..16)
+            .map(|i| {
+                if (i % 4 + i / 4) % 2 == 0 {
+                    [255, 220, 160, 255]
+                } else {
+                    [0, 0, 0, 255]
+                }
+            })
+            .collect::<Vec<_>>(),
+    );
+    let camera = json!({"type": "perspective", "perspective": {"yfov": 1.0, "aspectRatio": 1.0, "znear": 0.01}});
+    let rest = json!({
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": floor_p, "NORMAL": floor_n, "TEXCOORD_0": floor_uv}, "indices": floor_i, "material": 0}]},
+            {"primitives": [{"attributes": {"POSITION": lamp_p, "NORMAL": lamp_n, "TEXCOORD_0": lamp_uv}, "indices": lamp_i, "material": 1}]},
+        ],
+        "materials": [
+            {"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorTexture": {"index": 0}},
+             "normalTexture": {"index": 1, "scale": 0.8},
+             "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}},
+            lamp_material,
+        ],
+        "images": [{"uri": "albedo.png"}, {"uri": "normal.png"}, {"uri": "glow.png"}],
+        "samplers": [{"magFilter": 9728}],
+        "textures": [{"source": 0, "sampler": 0}, {"source": 1}, {"source": 2, "sampler": 0}],
+        "cameras": [camera],
+        "nodes": [{"mesh": 0}, {"mesh": 1}, {"camera": 0, "translation": [0.0, 1.6, 2.2], "rotation": [-0.2588190, 0.0, 0.0, 0.9659258]}],
+        "extensionsUsed": ["KHR_materials_specular", "KHR_materials_emissive_strength"],
+    });
+    g.load("emissive_texture_room", rest, &LoadOptions::default())
+        .unwrap()
+}
+
+#[test]
+fn pt_lt_and_bpt_agree_under_an_emissive_texture_on_a_textured_normal_mapped_floor() {
+    let scene = emissive_texture_room(true);
+    let lights = bidir::scene::lights::LightSet::build(&scene);
+    assert_eq!(lights.lights.len(), 2, "both lamp triangles carry light");
+    let pt = render_chunks(&scene, Algorithm::Pt, SIZE, 4, 8, 32);
+    let lt = render_chunks(&scene, Algorithm::Lt, SIZE, 4, 8, 32);
+    let bpt = render_chunks(&scene, Algorithm::Bpt, SIZE, 4, 8, 16);
+    let floor_lit = pt.mean_image().iter().filter(|p| p[0] > 1e-3).count();
+    assert!(
+        floor_lit > (SIZE * SIZE / 4) as usize,
+        "the emissive texture lights the floor"
+    );
+    assert_same_image("PT vs BPT", &pt, &bpt, &|_| true);
+    assert_same_image("LT vs BPT", &lt, &bpt, &|_| true);
+    // The same light as eight untextured squares: an independent reference.
+    let squares = render_chunks(
+        &emissive_texture_room(false),
+        Algorithm::Bpt,
+        SIZE,
+        4,
+        8,
+        16,
+    );
+    assert_same_image(
+        "emissive texture vs emissive squares",
+        &bpt,
+        &squares,
+        &|_| true,
+    );
+}
+
+/// A white Lambert backdrop at z = −1 under a directional light shining down −Z (from behind
+/// the camera), seen through a black quad at z = 0 that covers the middle of the frame: with
+/// alphaMode MASK (a checker of opaque and clear texels, cutoff 0.5) or BLEND (alpha 0.5
+/// everywhere). The quad blocks both the camera rays and the light where it is there.
+fn masked_window(blend: bool) -> Scene {
+    let mut g = Gltf::default();
+    let back_p = g.floats(&[[-3.0, 3.0, -1.0], [3.0, 3.0, -1.0], [3.0, -3.0, -1.0], [-3.0, -3.0, -1.0]]);
+    let back_n = g.floats(&[[0.0, 0.0, 1.0]; 4]);
+    let q = quad(&mut g, [0.0, 0.0, 1.0]);
+    let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
+    let i = q.indices;
+    // 4 × 4 checker: texel (x, y) opaque where x + y is even.
+    let texels: Vec<[u8; 4]> = (0..16).map(|k| [0, 0, 0, if (k % 4 + k / 4) % 2 == 0 { 255 } else { 0 }]).collect();
+    g.png("mask.png", 4, 4, &texels);
+    let window = if blend {
+        json!({"alphaMode": "BLEND", "pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.0, 0.0, 0.0, 0.5]},
+               "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}})
+    } else {
+        json!({"alphaMode": "MASK", "pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorTexture": {"index": 0}},
+               "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}})
+    };
+    let rest = json!({
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": back_p, "NORMAL": back_n}, "indices": i, "material": 0}]},
+            {"primitives": [{"attributes": {"POSITION": q.position, "NORMAL": q.normal, "TEXCOORD_0": uv}, "indices": i, "material": 1}]},
+        ],
+        "materials": [
+            {"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.8, 0.8, 0.8, 1.0]},
+             "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}},
+            window,
+        ],
+        "images": [{"uri": "mask.png"}],
+        "samplers": [{"magFilter": 9728}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 1.2, "aspectRatio": 1.0, "znear": 0.001}}],
+        "nodes": [{"mesh": 0}, {"mesh": 1}, {"camera": 0, "translation": [0.0, 0.0, 1.5]},
+                  {"extensions": {"KHR_lights_punctual": {"light": 0}}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 2.0}]}},
+        "extensionsUsed": ["KHR_materials_specular", "KHR_lights_punctual"],
+    });
+    g.load("masked_window", rest, &LoadOptions::default()).unwrap()
+}
+
+/// The masked window's exact image: per pixel, over 8 × 8 sub-pixel camera rays, the
+/// backdrop's radiance ρ/π·E where the camera ray passes the quad and the backdrop point's
+/// ray to the light (+Z) passes it too, each pass weighted by its probability.
+fn masked_window_reference(scene: &Scene, pass: &dyn Fn(Vec2) -> f32) -> Vec<f32> {
+    let c = &scene.camera;
+    let origin = c.camera_to_world.transform_point3(Vec3::ZERO);
+    let tan = (c.yfov / 2.0).tan();
+    let n = SIZE as usize;
+    let radiance = 0.8 / std::f32::consts::PI * 2.0;
+    (0..n * n)
+        .map(|i| {
+            let mut sum = 0.0;
+            for k in 0..64 {
+                let sx = ((i % n) as f32 + ((k % 8) as f32 + 0.5) / 8.0) / SIZE as f32;
+                let sy = ((i / n) as f32 + ((k / 8) as f32 + 0.5) / 8.0) / SIZE as f32;
+                let d = Vec3::new((2.0 * sx - 1.0) * tan, (1.0 - 2.0 * sy) * tan, -1.0);
+                let at = |z: f32| origin + d * ((z - origin.z) / d.z);
+                let (a, b) = (at(0.0), at(-1.0));
+                // The quad [−1, 1]² at z = 0: UV (0,0) at its top-left corner.
+                let through = |p: Vec3| {
+                    if p.x.abs() < 1.0 && p.y.abs() < 1.0 {
+                        pass(Vec2::new((p.x + 1.0) / 2.0, (1.0 - p.y) / 2.0))
+                    } else {
+                        1.0
+                    }
+                };
+                sum += radiance * through(a) * through(Vec3::new(b.x, b.y, 0.0));
+            }
+            sum / 64.0
+        })
+        .collect()
+}
+
+#[test]
+fn alpha_mask_and_blend_cover_what_the_texture_says_in_pt_lt_and_bpt() {
+    for blend in [false, true] {
+        let scene = masked_window(blend);
+        let pass = |uv: Vec2| -> f32 {
+            if blend {
+                0.5
+            } else {
+                let (x, y) = ((uv.x * 4.0) as usize, (uv.y * 4.0) as usize);
+                if (x.min(3) + y.min(3)) % 2 == 0 { 0.0 } else { 1.0 }
+            }
+        };
+        let expected = masked_window_reference(&scene, &pass);
+        let pt = render_chunks(&scene, Algorithm::Pt, SIZE, 2, 16, 16);
+        let name = if blend { "BLEND" } else { "MASK" };
+        let mut beyond = 0;
+        for (i, e) in expected.iter().enumerate() {
+            let d = pt.mean_image()[i][0] - *e as f64;
+            let s = pt.var_of_mean_image()[i][0].sqrt();
+            assert!(d.abs() <= 6.0 * s + 2e-3, "{name}: PT pixel {i} is {:.4}, expected {e:.4}", pt.mean_image()[i][0]);
+            beyond += usize::from(d.abs() > 4.0 * s + 2e-3);
+        }
+        assert!(beyond * 100 < expected.len(), "{name}: {beyond} pixels beyond 4 standard errors");
+        let lt = render_chunks(&scene, Algorithm::Lt, SIZE, 2, 8, 16);
+        let bpt = render_chunks(&scene, Algorithm::Bpt, SIZE, 2, 8, 16);
+        assert_same_image(&format!("{name}: LT vs PT"), &lt, &pt, &|_| true);
+        assert_same_image(&format!("{name}: BPT vs PT"), &bpt, &pt, &|_| true);
+    }
+}

@@ -20,6 +20,12 @@ struct BvhNode {
 @group(0) @binding(5) var<storage, read> lights: array<Light>;
 // Cumulative pick probabilities: light_cdf[i] = Σ_{j<i} p_j, light_cdf[n] = 1.
 @group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
+// Bindings 7 and 8: reserved for texture data (issue 13); one inert element each.
+@group(0) @binding(7) var<storage, read> reserved_7: array<u32>;
+@group(0) @binding(8) var<storage, read> reserved_8: array<u32>;
+// The environment map, its marginal and conditional CDFs, packed in one array; the layout is
+// in environment.wgsl (and src/gpu/environment_buffer.rs). One 0 when there is no map.
+@group(0) @binding(9) var<storage, read> environment: array<f32>;
 
 // Eye subpaths: max_depth slots per pixel of the wave.
 @group(1) @binding(0) var<storage, read_write> eye_vertices: array<PathVertex>;

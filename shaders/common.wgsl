@@ -30,6 +30,8 @@ override HAS_POINT_LIGHTS: bool = true;
 override HAS_SPOT_LIGHTS: bool = true;
 override HAS_DIRECTIONAL_LIGHTS: bool = true;
 override HAS_BACKGROUND: bool = true;
+// The background is an environment map (environment.wgsl), not a constant colour.
+override HAS_ENVIRONMENT_MAP: bool = true;
 
 // Light kinds (src/gpu/layout.rs GpuLight::kind).
 const LIGHT_AREA: u32 = 0u;

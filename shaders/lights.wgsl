@@ -1,7 +1,8 @@
 // lights.wgsl: sampling a light from a shading point (next-event estimation), the pdfs of
 // reaching an emitter by BSDF sampling, in the same measure, for the MIS weights, and
-// sampling an emitted ray to start a light subpath. Needs bindings.wgsl, scene.wgsl and
-// mis.wgsl.
+// sampling an emitted ray to start a light subpath. Needs bindings.wgsl, scene.wgsl,
+// mis.wgsl and environment.wgsl (the background is an environment map when
+// HAS_ENVIRONMENT_MAP and a map is bound, else a constant colour sampled uniformly).
 
 struct LightSample {
     wi: vec3<f32>,          // unit direction from the shading point to the light
@@ -114,6 +115,13 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
         }
         case LIGHT_BACKGROUND: {
             if HAS_BACKGROUND {
+                if HAS_ENVIRONMENT_MAP && env_present() {
+                    let es = env_sample(u.yz);
+                    if es.pdf <= 0.0 {
+                        return light_sample_none();
+                    }
+                    return LightSample(es.dir, F32_MAX, vec3<f32>(0.0), es.radiance, pick * es.pdf, false, disk_pdf(light));
+                }
                 let wi = square_to_uniform_sphere(u.yz);
                 return LightSample(wi, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick * INV_4PI, false, disk_pdf(light));
             }
@@ -130,16 +138,26 @@ fn area_light_pdf(index: u32, dist: f32, cos_l: f32) -> f32 {
     return light.radiance.w * dist * dist / (light.position.w * max(abs(cos_l), 1e-30));
 }
 
-fn background_light_pdf() -> f32 {
+// The solid-angle pdf with which sample_light picks background direction `dir` (towards
+// the environment).
+fn background_light_pdf(dir: vec3<f32>) -> f32 {
     if params.background_light == INVALID {
         return 0.0;
     }
-    return light_pick_probability(params.background_light) * INV_4PI;
+    var p_dir = INV_4PI;
+    if HAS_ENVIRONMENT_MAP && env_present() {
+        p_dir = env_pdf_w(dir);
+    }
+    return light_pick_probability(params.background_light) * p_dir;
 }
 
-fn background_radiance() -> vec3<f32> {
+// Radiance arriving from background direction `dir`.
+fn background_radiance(dir: vec3<f32>) -> vec3<f32> {
     if params.background_light == INVALID {
         return vec3<f32>(0.0);
+    }
+    if HAS_ENVIRONMENT_MAP && env_present() {
+        return env_radiance(dir);
     }
     return lights[params.background_light].radiance.rgb;
 }
@@ -242,12 +260,24 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
         }
         case LIGHT_BACKGROUND: {
             if HAS_BACKGROUND {
-                let d = square_to_uniform_sphere(u1.xy);
-                let emission_pdf_w = pick * INV_4PI * disk_pdf(light);
+                // The ray travels along d, away from the sampled environment direction −d.
+                var d = square_to_uniform_sphere(u1.xy);
+                var p_dir = INV_4PI;
+                var radiance = light.radiance.rgb;
+                if HAS_ENVIRONMENT_MAP && env_present() {
+                    let es = env_sample(u1.xy);
+                    if es.pdf <= 0.0 {
+                        return emitted_ray_none();
+                    }
+                    d = -es.dir;
+                    p_dir = es.pdf;
+                    radiance = es.radiance;
+                }
+                let emission_pdf_w = pick * p_dir * disk_pdf(light);
                 e.origin = disk_origin(light, d, u0.yz);
                 e.dir = d;
-                e.beta = light.radiance.rgb / emission_pdf_w;
-                e.mis = mis_light_start(pick * INV_4PI, emission_pdf_w, 1.0, false, h);
+                e.beta = radiance / emission_pdf_w;
+                e.mis = mis_light_start(pick * p_dir, emission_pdf_w, 1.0, false, h);
                 e.from_infinity = true;
             }
         }
@@ -259,9 +289,9 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
 }
 
 // The pdfs an eye subpath's emitter hit needs for its MIS weight (see mis_weight_emitter_hit).
-fn background_emission_pdf_w() -> f32 {
+fn background_emission_pdf_w(dir: vec3<f32>) -> f32 {
     if params.background_light == INVALID {
         return 0.0;
     }
-    return background_light_pdf() * disk_pdf(lights[params.background_light]);
+    return background_light_pdf(dir) * disk_pdf(lights[params.background_light]);
 }

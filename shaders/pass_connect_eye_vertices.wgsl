@@ -21,11 +21,13 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
     let connections = params.algorithm == ALGORITHM_BPT;
     if tri == INVALID {
         // No technique splats the background itself, so a directly seen background has weight 1.
+        // v.position.xyz is the escape direction.
+        let dir = v.position.xyz;
         var w = 1.0;
         if depth > 1u {
-            w = mis_weight_emitter_hit(vertex_mis_state(v), background_light_pdf(), background_emission_pdf_w(), connections, h);
+            w = mis_weight_emitter_hit(vertex_mis_state(v), background_light_pdf(dir), background_emission_pdf_w(dir), connections, h);
         }
-        return EmitterHit(beta * background_radiance(), w);
+        return EmitterHit(beta * background_radiance(dir), w);
     }
     let m = materials[v.normals.z];
     if max3(m.emission.rgb) <= 0.0 {

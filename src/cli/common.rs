@@ -3,6 +3,7 @@
 //! arguments, so a flag means the same thing, with the same help, everywhere.
 
 use crate::render::MisHeuristic;
+use crate::scene::environment::EnvironmentOptions;
 use crate::scene::{LoadOptions, Scene};
 use anyhow::Result;
 use clap::Args;
@@ -16,8 +17,23 @@ pub struct SceneArgs {
     #[arg(long)]
     pub camera: Option<String>,
     /// A constant environment of this radiance, e.g. 0.5,0.5,0.5.
-    #[arg(long, value_parser = super::parse_rgb)]
+    #[arg(long, value_parser = super::parse_rgb, conflicts_with = "environment")]
     pub background: Option<glam::Vec3>,
+    /// An equirectangular environment map (.exr or .hdr) lighting the scene from infinity:
+    /// top row up (+Y), u = 0.5 towards +Z, u = 0.25 towards +X.
+    #[arg(long, value_name = "FILE")]
+    pub environment: Option<PathBuf>,
+    /// Radiance = texel × this.
+    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    pub environment_intensity: f32,
+    /// Turns the environment about +Y by this many degrees, counter-clockwise seen from above.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "DEG",
+        allow_hyphen_values = true
+    )]
+    pub environment_rotation: f32,
     /// Let the scene read buffer and image files outside its own folder (absolute paths,
     /// `..`, symlinks to elsewhere). Refused by default: only for scenes you trust.
     #[arg(long)]
@@ -29,6 +45,11 @@ impl SceneArgs {
         LoadOptions {
             camera: self.camera.clone(),
             background: self.background,
+            environment: self.environment.as_ref().map(|path| EnvironmentOptions {
+                path: path.clone(),
+                intensity: self.environment_intensity,
+                rotation_deg: self.environment_rotation,
+            }),
             allow_outside_paths: self.allow_outside_paths,
         }
     }

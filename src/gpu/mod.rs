@@ -2,6 +2,7 @@
 //! shader assembly, pipelines and their disk cache, the packed scene buffers and readback.
 
 pub mod context;
+pub mod environment_buffer;
 pub mod layout;
 pub mod pipeline_cache;
 pub mod pipelines;

@@ -23,7 +23,8 @@ pub struct KernelConfig {
 }
 
 /// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl).
-pub const SCENE_BINDINGS: u32 = 6;
+/// Scene bindings 1..=9; 7 and 8 are reserved for texture data (issue 13).
+pub const SCENE_BINDINGS: u32 = 9;
 pub const STATE_BINDINGS: u32 = 11;
 
 /// A compute-visible storage buffer entry of a bind group layout.

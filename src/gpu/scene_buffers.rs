@@ -1,5 +1,6 @@
 //! Packs a CPU scene into the read-only GPU buffers of bindings.wgsl group 0: BVH nodes,
-//! triangles in BVH order, materials, lights and the light CDF.
+//! triangles in BVH order, materials, lights and the light CDF, two bindings reserved for
+//! texture data, and the environment map (`environment_buffer.rs` has its layout).
 
 use super::layout::{GpuLight, GpuMaterial};
 use crate::scene::bvh::{Bvh, BvhNode};
@@ -16,6 +17,11 @@ pub struct SceneBuffers {
     pub materials: wgpu::Buffer,
     pub lights: wgpu::Buffer,
     pub light_cdf: wgpu::Buffer,
+    /// Bindings 7 and 8: reserved for texture data (issue 13), one inert element each.
+    pub reserved_7: wgpu::Buffer,
+    pub reserved_8: wgpu::Buffer,
+    /// Binding 9: the environment map and its CDFs, or one 0 without a map.
+    pub environment: wgpu::Buffer,
     pub light_count: u32,
     pub background_light: Option<u32>,
     pub bytes: u64,
@@ -134,7 +140,7 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 
 impl SceneBuffers {
     /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
-    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 6] {
+    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 7] {
         let n = scene.triangles.len() as u64;
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
@@ -153,6 +159,13 @@ impl SceneBuffers {
             ),
             SizeNeed::new("lights", lights, size(size_of::<GpuLight>())),
             SizeNeed::new("light_cdf", lights + 1, size(size_of::<f32>())),
+            SizeNeed::new(
+                "environment",
+                scene.environment.as_ref().map_or(1, |e| {
+                    super::environment_buffer::environment_floats(e.width, e.height) as u64
+                }),
+                size(size_of::<f32>()),
+            ),
         ]
     }
 
@@ -232,6 +245,14 @@ impl SceneBuffers {
             materials: make("materials", bytemuck::cast_slice(&materials))?,
             lights: make("lights", bytemuck::cast_slice(&lights))?,
             light_cdf: make("light_cdf", bytemuck::cast_slice(&cdf))?,
+            reserved_7: make("reserved_7", bytemuck::cast_slice(&[0u32]))?,
+            reserved_8: make("reserved_8", bytemuck::cast_slice(&[0u32]))?,
+            environment: make(
+                "environment",
+                bytemuck::cast_slice(&super::environment_buffer::pack_environment(
+                    scene.environment.as_deref(),
+                )),
+            )?,
             light_count,
             background_light: set.background.map(|b| b as u32),
             bytes,

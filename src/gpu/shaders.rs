@@ -14,6 +14,7 @@ pub mod modules {
     pub const SCATTER: &str = include_str!("../../shaders/scatter.wgsl");
     pub const BINDINGS: &str = include_str!("../../shaders/bindings.wgsl");
     pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
+    pub const ENVIRONMENT: &str = include_str!("../../shaders/environment.wgsl");
     pub const LIGHTS: &str = include_str!("../../shaders/lights.wgsl");
     pub const CAMERA: &str = include_str!("../../shaders/camera.wgsl");
     pub const PATH_VERTEX: &str = include_str!("../../shaders/path_vertex.wgsl");
@@ -115,6 +116,7 @@ impl Pass {
                 SCATTER,
                 BINDINGS,
                 SCENE,
+                ENVIRONMENT,
                 LIGHTS,
                 PASS_TRACE_LIGHT_SUBPATHS,
             ],
@@ -140,6 +142,7 @@ impl Pass {
                 MIS,
                 BINDINGS,
                 SCENE,
+                ENVIRONMENT,
                 LIGHTS,
                 PATH_VERTEX,
                 SPLAT_SLOT,
@@ -197,7 +200,16 @@ pub fn pure_modules() -> String {
 /// that trace rays against an uploaded scene.
 pub fn scene_modules() -> String {
     [
-        COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS, BINDINGS, SCENE, LIGHTS,
+        COMMON,
+        RNG,
+        SAMPLING,
+        INTERSECT,
+        BSDF,
+        MIS,
+        BINDINGS,
+        SCENE,
+        ENVIRONMENT,
+        LIGHTS,
     ]
     .join("\n")
 }

@@ -32,6 +32,8 @@ pub struct FeatureSet {
     /// Some surface reflects or transmits light (a non-black base colour, or a dielectric).
     /// Without one, no path has a second segment.
     pub scatters: bool,
+    /// The background is an environment map (`HAS_ENVIRONMENT_MAP`).
+    pub environment: bool,
 }
 
 /// Which kernels to build: for the scene, or the unspecialised ones.
@@ -70,6 +72,7 @@ impl FeatureSet {
             bsdfs: (1 << BSDF_CONSTANTS.len()) - 1,
             lights: (1 << LIGHT_CONSTANTS.len()) - 1,
             scatters: true,
+            environment: true,
         }
     }
 
@@ -86,6 +89,7 @@ impl FeatureSet {
             .zip(&used)
             .filter(|(_, u)| **u)
             .fold(0, |b, (m, _)| b | bsdf_bit(m.kind));
+        let environment = scene.environment.is_some() && lights.background.is_some();
         let lights = lights.lights.iter().fold(0, |b, l| b | light_bit(&l.kind));
         let scatters = scene.materials.iter().zip(&used).any(|(m, u)| {
             *u && (m.base_color.max_element() > 0.0
@@ -98,6 +102,7 @@ impl FeatureSet {
             bsdfs,
             lights,
             scatters,
+            environment,
         }
     }
 
@@ -157,7 +162,8 @@ impl FeatureSet {
             .iter()
             .enumerate()
             .map(|(i, name)| (*name, f64::from(self.lights >> i & 1)));
-        bsdfs.chain(lights).collect()
+        let environment = ("HAS_ENVIRONMENT_MAP", f64::from(u8::from(self.environment)));
+        bsdfs.chain(lights).chain([environment]).collect()
     }
 
     /// For logs and stats, e.g. "lambert+smooth_conductor / area".
@@ -181,7 +187,8 @@ impl FeatureSet {
             .filter(|(i, _)| self.lights >> i & 1 == 1)
             .map(|(_, n)| n.trim_start_matches("HAS_"))
             .collect();
-        format!("{} / {}", on(bsdfs), on(lights)).to_lowercase()
+        let env = if self.environment { " (map)" } else { "" };
+        format!("{} / {}{env}", on(bsdfs), on(lights)).to_lowercase()
     }
 }
 
@@ -207,7 +214,7 @@ mod tests {
             "lambert+smooth_conductor+smooth_dielectric / area_lights"
         );
         let c = f.constants();
-        assert_eq!(c.len(), 11);
+        assert_eq!(c.len(), 12);
         assert!(c.contains(&("HAS_PLASTIC", 0.0)) && c.contains(&("HAS_LAMBERT", 1.0)));
         assert!(
             FeatureSet::full()

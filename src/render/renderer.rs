@@ -338,6 +338,9 @@ impl Renderer {
                 entry(4, &scene_buffers.materials),
                 entry(5, &scene_buffers.lights),
                 entry(6, &scene_buffers.light_cdf),
+                entry(7, &scene_buffers.reserved_7),
+                entry(8, &scene_buffers.reserved_8),
+                entry(9, &scene_buffers.environment),
             ],
         });
         let state_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -50,6 +50,8 @@ pub struct LoadOptions {
     pub camera: Option<String>,
     /// Constant environment radiance, copied to [`Scene::background`].
     pub background: Option<Vec3>,
+    /// An equirectangular environment map to light the scene with (loaded with the scene).
+    pub environment: Option<super::environment::EnvironmentOptions>,
     /// Read buffer and image URIs that leave the scene's folder (absolute paths, `..` above
     /// the folder, symlinks to elsewhere). Off by default: a scene from anywhere may only read
     /// files beside it.
@@ -136,11 +138,16 @@ fn load_guarded(
 ) -> anyhow::Result<Scene> {
     install_quiet_panic_hook();
     let was_quiet = QUIET_PANICS.with(|q| q.replace(true));
-    let result = catch_unwind(AssertUnwindSafe(|| load(label, name, bytes, resolve, opts)));
+    // The sky (an environment map, or the default for a lightless scene) is decided here, so
+    // every way of loading a scene gets it; its errors name the environment file.
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        load(label, name, bytes, resolve, opts)
+            .map_err(|msg| anyhow!("{label}: {msg}"))
+            .and_then(|scene| super::sky::apply(scene, opts))
+    }));
     QUIET_PANICS.with(|q| q.set(was_quiet));
     match result {
-        Ok(Ok(scene)) => Ok(scene),
-        Ok(Err(msg)) => Err(anyhow!("{label}: {msg}")),
+        Ok(result) => result,
         Err(_) => Err(anyhow!("{label}: internal error while reading the file")),
     }
 }
@@ -169,6 +176,7 @@ fn load(
         lights: Vec::new(),
         camera,
         background: opts.background,
+        environment: None,
         bounds: Aabb::EMPTY,
     };
     let mut imp = Importer {

@@ -705,7 +705,8 @@ fn camera_selection() {
 #[test]
 fn no_camera_frames_the_bounds() {
     let s = load_json("nocam.gltf", &quad_doc()).unwrap();
-    assert!(s.background.is_none());
+    // The quad has no light, so it gets the default white sky (scene/sky.rs).
+    assert_eq!(s.background, Some(crate::scene::sky::DEFAULT_SKY));
     assert_eq!(s.camera.yfov, 0.69);
     let eye = s.camera.camera_to_world.w_axis.truncate();
     let c = s.bounds.center();

@@ -15,7 +15,8 @@ pub enum LightKind {
         double_sided: bool,
     },
     Punctual(PunctualLight),
-    /// A constant environment of this radiance.
+    /// A constant environment of this radiance, or an environment map (`Scene::environment`)
+    /// whose mean radiance this is (for its power; the GPU reads the map itself).
     Background {
         radiance: Vec3,
     },
@@ -59,6 +60,19 @@ pub fn scene_sphere(scene: &Scene) -> (Vec3, f32) {
 
 impl LightSet {
     pub fn build(scene: &Scene) -> LightSet {
+        let set = LightSet::collect(scene);
+        if set.skipped_degenerate > 0 {
+            log::warn!(
+                "{}: {} emissive triangle(s) have zero area and are left out of the lights",
+                scene.name,
+                set.skipped_degenerate
+            );
+        }
+        set
+    }
+
+    /// As [`LightSet::build`], without the warning.
+    pub fn collect(scene: &Scene) -> LightSet {
         use std::f32::consts::PI;
         let mut set = LightSet::default();
         let (_, radius) = scene_sphere(scene);
@@ -84,13 +98,6 @@ impl LightSet {
                 luminance(m.emission) * area * PI * sides,
             );
         }
-        if set.skipped_degenerate > 0 {
-            log::warn!(
-                "{}: {} emissive triangle(s) have zero area and are left out of the lights",
-                scene.name,
-                set.skipped_degenerate
-            );
-        }
         for light in &scene.lights {
             let power = match *light {
                 PunctualLight::Point { intensity, .. } => 4.0 * PI * luminance(intensity),
@@ -106,7 +113,11 @@ impl LightSet {
             };
             set.push(LightKind::Punctual(*light), power);
         }
-        if let Some(radiance) = scene.background {
+        let sky = match &scene.environment {
+            Some(env) => Some(env.mean_radiance()),
+            None => scene.background,
+        };
+        if let Some(radiance) = sky {
             let power = luminance(radiance) * 4.0 * PI * PI * radius * radius;
             if set.push(LightKind::Background { radiance }, power) {
                 set.background = Some(set.lights.len() - 1);

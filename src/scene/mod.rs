@@ -5,6 +5,8 @@
 
 pub mod builtin;
 pub mod bvh;
+pub mod environment;
+pub mod environment_distribution;
 pub mod fuzz_oracle;
 mod gltf_data;
 pub mod gltf_import;
@@ -12,6 +14,7 @@ mod gltf_uris;
 pub mod lights;
 pub mod limits;
 mod ray_triangle;
+pub mod sky;
 
 use glam::{Mat4, Vec3};
 
@@ -164,6 +167,8 @@ pub struct Scene {
     pub camera: Camera,
     /// Constant environment radiance (an infinite light), if any.
     pub background: Option<Vec3>,
+    /// An equirectangular environment map (an infinite light), if any; replaces `background`.
+    pub environment: Option<std::sync::Arc<environment::EnvironmentMap>>,
     pub bounds: Aabb,
 }
 

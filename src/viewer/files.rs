@@ -1,4 +1,5 @@
-//! Files in and out of the viewer: opening a scene (menu or drag and drop), saving the
+//! Files in and out of the viewer: opening a scene (menu or drag and drop) or an environment
+//! map (menu; the scene is loaded again under it), saving the
 //! current image as PNG or EXR with the batch renderer's writer, and the automation
 //! screenshot. The file dialog is egui_file's, drawn by egui itself, so it works the same
 //! under any window system (and under Xvfb).
@@ -11,7 +12,15 @@ use std::path::{Path, PathBuf};
 
 pub enum Dialog {
     Open(egui_file::FileDialog),
+    Environment(egui_file::FileDialog),
     Save(egui_file::FileDialog),
+}
+
+fn is_environment(path: &Path) -> bool {
+    matches!(
+        crate::image::io::extension(path).as_deref(),
+        Some("exr") | Some("hdr")
+    )
 }
 
 fn is_scene(path: &Path) -> bool {
@@ -39,6 +48,32 @@ pub fn open_dialog(app: &mut ViewerApp, session: &Session) {
     app.dialog = Some(Dialog::Open(d));
 }
 
+pub fn environment_dialog(app: &mut ViewerApp, session: &Session) {
+    let mut d = egui_file::FileDialog::open_file()
+        .initial_path(start_folder(session))
+        .title("Open an environment map (.exr or .hdr)")
+        .show_files_filter(Box::new(is_environment));
+    d.open();
+    app.dialog = Some(Dialog::Environment(d));
+}
+
+/// Lights the current scene with the environment map at `path` (keeping the intensity and
+/// rotation given on the command line) by loading the scene again.
+pub fn load_environment(app: &mut ViewerApp, session: &mut Session, path: PathBuf) {
+    let load = &mut app.options.load;
+    let (intensity, rotation_deg) = load
+        .environment
+        .as_ref()
+        .map_or((1.0, 0.0), |e| (e.intensity, e.rotation_deg));
+    load.background = None;
+    load.environment = Some(crate::scene::environment::EnvironmentOptions {
+        path,
+        intensity,
+        rotation_deg,
+    });
+    session.load(session.scene_path().map(Path::to_path_buf), load.clone());
+}
+
 pub fn save_dialog(app: &mut ViewerApp, session: &Session) {
     let mut d = egui_file::FileDialog::save_file()
         .initial_path(start_folder(session))
@@ -52,9 +87,10 @@ pub fn show_dialog(app: &mut ViewerApp, session: &mut Session, ui: &egui::Ui) {
     let Some(dialog) = &mut app.dialog else {
         return;
     };
-    let (d, open) = match dialog {
-        Dialog::Open(d) => (d, true),
-        Dialog::Save(d) => (d, false),
+    let (d, kind) = match dialog {
+        Dialog::Open(d) => (d, 0),
+        Dialog::Environment(d) => (d, 1),
+        Dialog::Save(d) => (d, 2),
     };
     if !d.show(ui.ctx()).selected() {
         if !d.visible() {
@@ -67,13 +103,13 @@ pub fn show_dialog(app: &mut ViewerApp, session: &mut Session, ui: &egui::Ui) {
     let Some(path) = path else {
         return;
     };
-    if open {
-        load(app, session, path);
-    } else {
-        match save_image(app, session, &path) {
+    match kind {
+        0 => load(app, session, path),
+        1 => load_environment(app, session, path),
+        _ => match save_image(app, session, &path) {
             Ok(()) => app.notify(format!("saved {}", path.display())),
             Err(e) => session.error = Some(format!("{e:#}")),
-        }
+        },
     }
 }
 
@@ -87,7 +123,7 @@ pub fn load(app: &ViewerApp, session: &mut Session, path: PathBuf) {
         return;
     }
     let opts = app.options.load.clone();
-    session.load(path, opts);
+    session.load(Some(path), opts);
 }
 
 pub fn handle_dropped_files(app: &ViewerApp, session: &mut Session, ui: &egui::Ui) {

@@ -14,6 +14,9 @@ pub fn menu_bar(app: &mut ViewerApp, session: &mut Session, ui: &mut egui::Ui) {
                 if ui.button("Open scene…").clicked() {
                     super::files::open_dialog(app, session);
                 }
+                if ui.button("Open environment map…").clicked() {
+                    super::files::environment_dialog(app, session);
+                }
                 if ui.button("Save image…").clicked() {
                     super::files::save_dialog(app, session);
                 }

@@ -126,14 +126,21 @@ impl Session {
         });
     }
 
-    /// Loads a scene file on a worker thread; on success it replaces the current one.
-    pub fn load(&mut self, path: PathBuf, opts: LoadOptions) {
-        self.spawn_build(path.display().to_string(), true, move |ctx, settings| {
-            let scene = Arc::new(load_gltf(&path, &opts)?);
+    /// Loads a scene file (None: the built-in Cornell box) on a worker thread; on success it
+    /// replaces the current one.
+    pub fn load(&mut self, path: Option<PathBuf>, opts: LoadOptions) {
+        let what = path.as_ref().map_or("the built-in scene".to_string(), |p| {
+            p.display().to_string()
+        });
+        self.spawn_build(what, true, move |ctx, settings| {
+            let scene = Arc::new(match &path {
+                Some(p) => load_gltf(p, &opts)?,
+                None => crate::scene::builtin::default_scene(&opts)?,
+            });
             let renderer = Renderer::new(ctx, &scene, settings)?;
             Ok(Built {
                 scene,
-                path: Some(path),
+                path,
                 renderer,
             })
         });

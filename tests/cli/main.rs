@@ -2,6 +2,7 @@
 //! clear message and a non-zero exit (never a panic), and Ctrl-C keeps the work done. The
 //! image tools (`compare`, `merge`, `converge`) are in `tools`.
 
+mod environment;
 mod tools;
 mod viewer_smoke;
 

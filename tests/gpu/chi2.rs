@@ -51,7 +51,7 @@ impl Grid {
 }
 
 /// Pearson's test with cells of expected count < 5 pooled; returns the p-value.
-fn chi2_p_value(name: &str, observed: &[f64], expected: &[f64]) -> f64 {
+pub fn chi2_p_value(name: &str, observed: &[f64], expected: &[f64]) -> f64 {
     let n: f64 = observed.iter().sum();
     let mut cells: Vec<(f64, f64)> = observed
         .iter()

@@ -9,6 +9,7 @@ mod bvh;
 mod chi2;
 mod convergence;
 mod delta_cases;
+mod environment;
 mod features;
 mod furnace;
 mod hard_cases;

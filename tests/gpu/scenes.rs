@@ -104,6 +104,7 @@ pub fn build(
         lights,
         camera,
         background,
+        environment: None,
         bounds: Aabb::EMPTY,
     };
     for (tris, m) in groups {

@@ -27,7 +27,7 @@ fn gradient_map(w: usize, h: usize, patch: f32, rotation: f32) -> EnvironmentMap
         .map(|i| {
             let (col, row) = ((i % w) as f32, (i / w) as f32);
             let ground = if row >= h as f32 / 2.0 { 0.2 } else { 1.0 };
-            let stripe = if (i % w) % 3 == 0 { 1.5 } else { 0.0 };
+            let stripe = if (i % w).is_multiple_of(3) { 1.5 } else { 0.0 };
             [
                 ground * (0.3 + 0.1 * col),
                 ground * (0.5 + 0.2 * row),

@@ -140,7 +140,7 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 
 impl SceneBuffers {
     /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
-    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 7] {
+    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 9] {
         let n = scene.triangles.len() as u64;
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
@@ -159,6 +159,8 @@ impl SceneBuffers {
             ),
             SizeNeed::new("lights", lights, size(size_of::<GpuLight>())),
             SizeNeed::new("light_cdf", lights + 1, size(size_of::<f32>())),
+            SizeNeed::new("reserved_7", 1, size(size_of::<u32>())),
+            SizeNeed::new("reserved_8", 1, size(size_of::<u32>())),
             SizeNeed::new(
                 "environment",
                 scene.environment.as_ref().map_or(1, |e| {

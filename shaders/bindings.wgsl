@@ -26,6 +26,9 @@ struct BvhNode {
 // without textures.
 @group(0) @binding(7) var<storage, read> texture_data: array<u32>;
 @group(0) @binding(8) var<storage, read> tri_attributes: array<vec4<u32>>;
+// The environment map, its marginal and conditional CDFs, packed in one array; the layout is
+// in environment.wgsl (and src/gpu/environment_buffer.rs). One 0 when there is no map.
+@group(0) @binding(9) var<storage, read> environment: array<f32>;
 
 // Eye subpaths: max_depth slots per pixel of the wave.
 @group(1) @binding(0) var<storage, read_write> eye_vertices: array<PathVertex>;

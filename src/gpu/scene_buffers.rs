@@ -1,5 +1,7 @@
 //! Packs a CPU scene into the read-only GPU buffers of bindings.wgsl group 0: BVH nodes,
-//! triangles in BVH order, materials, lights and the light CDF.
+//! triangles in BVH order, materials, lights and the light CDF, the textures and vertex
+//! attributes (`texture_buffers.rs` has their layout), and the environment map
+//! (`environment_buffer.rs` has its layout).
 
 use super::layout::{GpuLight, GpuMaterial};
 use super::texture_buffers;
@@ -19,6 +21,8 @@ pub struct SceneBuffers {
     pub light_cdf: wgpu::Buffer,
     pub texture_data: wgpu::Buffer,
     pub tri_attributes: wgpu::Buffer,
+    /// Binding 9: the environment map and its CDFs, or one 0 without a map.
+    pub environment: wgpu::Buffer,
     pub light_count: u32,
     pub background_light: Option<u32>,
     pub bytes: u64,
@@ -146,7 +150,7 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 
 impl SceneBuffers {
     /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
-    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 8] {
+    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 9] {
         let n = scene.triangles.len() as u64;
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
@@ -168,6 +172,13 @@ impl SceneBuffers {
             ),
             SizeNeed::new("lights", lights, size(size_of::<GpuLight>())),
             SizeNeed::new("light_cdf", lights + 1, size(size_of::<f32>())),
+            SizeNeed::new(
+                "environment",
+                scene.environment.as_ref().map_or(1, |e| {
+                    super::environment_buffer::environment_floats(e.width, e.height) as u64
+                }),
+                size(size_of::<f32>()),
+            ),
         ]
     }
 
@@ -256,6 +267,12 @@ impl SceneBuffers {
                 bytemuck::cast_slice(&texture_buffers::triangle_attributes(
                     scene,
                     &bvh.triangle_order,
+                )),
+            )?,
+            environment: make(
+                "environment",
+                bytemuck::cast_slice(&super::environment_buffer::pack_environment(
+                    scene.environment.as_deref(),
                 )),
             )?,
             light_count,

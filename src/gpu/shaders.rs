@@ -15,6 +15,7 @@ pub mod modules {
     pub const BINDINGS: &str = include_str!("../../shaders/bindings.wgsl");
     pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
     pub const TEXTURES: &str = include_str!("../../shaders/textures.wgsl");
+    pub const ENVIRONMENT: &str = include_str!("../../shaders/environment.wgsl");
     pub const LIGHTS: &str = include_str!("../../shaders/lights.wgsl");
     pub const CAMERA: &str = include_str!("../../shaders/camera.wgsl");
     pub const PATH_VERTEX: &str = include_str!("../../shaders/path_vertex.wgsl");
@@ -117,6 +118,7 @@ impl Pass {
                 BINDINGS,
                 SCENE,
                 TEXTURES,
+                ENVIRONMENT,
                 LIGHTS,
                 PASS_TRACE_LIGHT_SUBPATHS,
             ],
@@ -144,6 +146,7 @@ impl Pass {
                 BINDINGS,
                 SCENE,
                 TEXTURES,
+                ENVIRONMENT,
                 LIGHTS,
                 PATH_VERTEX,
                 SPLAT_SLOT,
@@ -202,7 +205,17 @@ pub fn pure_modules() -> String {
 /// that trace rays against an uploaded scene.
 pub fn scene_modules() -> String {
     [
-        COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS, BINDINGS, SCENE, TEXTURES, LIGHTS,
+        COMMON,
+        RNG,
+        SAMPLING,
+        INTERSECT,
+        BSDF,
+        MIS,
+        BINDINGS,
+        SCENE,
+        TEXTURES,
+        ENVIRONMENT,
+        LIGHTS,
     ]
     .join("\n")
 }

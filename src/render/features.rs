@@ -39,6 +39,8 @@ pub struct FeatureSet {
     pub normal_maps: bool,
     /// Some material is alphaMode MASK or BLEND (HAS_ALPHA: coverage tests in traversal).
     pub alpha: bool,
+    /// The background is an environment map (`HAS_ENVIRONMENT_MAP`).
+    pub environment: bool,
 }
 
 /// Which kernels to build: for the scene, or the unspecialised ones.
@@ -80,6 +82,7 @@ impl FeatureSet {
             textures: true,
             normal_maps: true,
             alpha: true,
+            environment: true,
         }
     }
 
@@ -96,6 +99,7 @@ impl FeatureSet {
             .zip(&used)
             .filter(|(_, u)| **u)
             .fold(0, |b, (m, _)| b | bsdf_bit(m.kind));
+        let environment = scene.environment.is_some() && lights.background.is_some();
         let lights = lights.lights.iter().fold(0, |b, l| b | light_bit(&l.kind));
         let scatters = scene.materials.iter().zip(&used).any(|(m, u)| {
             *u && (m.base_color.max_element() > 0.0
@@ -129,6 +133,7 @@ impl FeatureSet {
             textures,
             normal_maps,
             alpha,
+            environment,
         }
     }
 
@@ -193,6 +198,7 @@ impl FeatureSet {
             ("HAS_TEXTURES", f64::from(u8::from(self.textures))),
             ("HAS_NORMAL_MAPS", f64::from(u8::from(self.normal_maps))),
             ("HAS_ALPHA", f64::from(u8::from(self.alpha))),
+            ("HAS_ENVIRONMENT_MAP", f64::from(u8::from(self.environment))),
         ];
         bsdfs.chain(lights).chain(surfaces).collect()
     }
@@ -218,7 +224,8 @@ impl FeatureSet {
             .filter(|(i, _)| self.lights >> i & 1 == 1)
             .map(|(_, n)| n.trim_start_matches("HAS_"))
             .collect();
-        let mut label = format!("{} / {}", on(bsdfs), on(lights)).to_lowercase();
+        let env = if self.environment { " (map)" } else { "" };
+        let mut label = format!("{} / {}{env}", on(bsdfs), on(lights)).to_lowercase();
         if self.textures {
             label += " / textures";
         }
@@ -254,7 +261,7 @@ mod tests {
             "lambert+smooth_conductor+smooth_dielectric / area_lights"
         );
         let c = f.constants();
-        assert_eq!(c.len(), 15);
+        assert_eq!(c.len(), 16);
         assert!(c.contains(&("HAS_TEXTURES", 0.0)) && c.contains(&("HAS_NORMAL_MAPS", 0.0)));
         assert!(c.contains(&("HAS_PLASTIC", 0.0)) && c.contains(&("HAS_LAMBERT", 1.0)));
         assert!(

@@ -340,6 +340,7 @@ impl Renderer {
                 entry(6, &scene_buffers.light_cdf),
                 entry(7, &scene_buffers.texture_data),
                 entry(8, &scene_buffers.tri_attributes),
+                entry(9, &scene_buffers.environment),
             ],
         });
         let state_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -433,13 +433,20 @@ fn pt_lt_and_bpt_agree_under_an_emissive_texture_on_a_textured_normal_mapped_flo
 /// everywhere). The quad blocks both the camera rays and the light where it is there.
 fn masked_window(blend: bool) -> Scene {
     let mut g = Gltf::default();
-    let back_p = g.floats(&[[-3.0, 3.0, -1.0], [3.0, 3.0, -1.0], [3.0, -3.0, -1.0], [-3.0, -3.0, -1.0]]);
+    let back_p = g.floats(&[
+        [-3.0, 3.0, -1.0],
+        [3.0, 3.0, -1.0],
+        [3.0, -3.0, -1.0],
+        [-3.0, -3.0, -1.0],
+    ]);
     let back_n = g.floats(&[[0.0, 0.0, 1.0]; 4]);
     let q = quad(&mut g, [0.0, 0.0, 1.0]);
     let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
     let i = q.indices;
     // 4 × 4 checker: texel (x, y) opaque where x + y is even.
-    let texels: Vec<[u8; 4]> = (0..16).map(|k| [0, 0, 0, if (k % 4 + k / 4) % 2 == 0 { 255 } else { 0 }]).collect();
+    let texels: Vec<[u8; 4]> = (0..16)
+        .map(|k| [0, 0, 0, if (k % 4 + k / 4) % 2 == 0 { 255 } else { 0 }])
+        .collect();
     g.png("mask.png", 4, 4, &texels);
     let window = if blend {
         json!({"alphaMode": "BLEND", "pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.0, 0.0, 0.0, 0.5]},
@@ -467,7 +474,8 @@ fn masked_window(blend: bool) -> Scene {
         "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 2.0}]}},
         "extensionsUsed": ["KHR_materials_specular", "KHR_lights_punctual"],
     });
-    g.load("masked_window", rest, &LoadOptions::default()).unwrap()
+    g.load("masked_window", rest, &LoadOptions::default())
+        .unwrap()
 }
 
 /// The masked window's exact image: per pixel, over 8 × 8 sub-pixel camera rays, the
@@ -512,7 +520,11 @@ fn alpha_mask_and_blend_cover_what_the_texture_says_in_pt_lt_and_bpt() {
                 0.5
             } else {
                 let (x, y) = ((uv.x * 4.0) as usize, (uv.y * 4.0) as usize);
-                if (x.min(3) + y.min(3)) % 2 == 0 { 0.0 } else { 1.0 }
+                if (x.min(3) + y.min(3)) % 2 == 0 {
+                    0.0
+                } else {
+                    1.0
+                }
             }
         };
         let expected = masked_window_reference(&scene, &pass);
@@ -522,10 +534,17 @@ fn alpha_mask_and_blend_cover_what_the_texture_says_in_pt_lt_and_bpt() {
         for (i, e) in expected.iter().enumerate() {
             let d = pt.mean_image()[i][0] - *e as f64;
             let s = pt.var_of_mean_image()[i][0].sqrt();
-            assert!(d.abs() <= 6.0 * s + 2e-3, "{name}: PT pixel {i} is {:.4}, expected {e:.4}", pt.mean_image()[i][0]);
+            assert!(
+                d.abs() <= 6.0 * s + 2e-3,
+                "{name}: PT pixel {i} is {:.4}, expected {e:.4}",
+                pt.mean_image()[i][0]
+            );
             beyond += usize::from(d.abs() > 4.0 * s + 2e-3);
         }
-        assert!(beyond * 100 < expected.len(), "{name}: {beyond} pixels beyond 4 standard errors");
+        assert!(
+            beyond * 100 < expected.len(),
+            "{name}: {beyond} pixels beyond 4 standard errors"
+        );
         let lt = render_chunks(&scene, Algorithm::Lt, SIZE, 2, 8, 16);
         let bpt = render_chunks(&scene, Algorithm::Bpt, SIZE, 2, 8, 16);
         assert_same_image(&format!("{name}: LT vs PT"), &lt, &pt, &|_| true);

@@ -9,6 +9,7 @@
 // Every function is a no-op returning the untextured value when HAS_TEXTURES (or
 // HAS_NORMAL_MAPS) is false, so scenes without textures compile none of this.
 
+const MATERIAL_TABLES: u32 = 4u;           // first word of the per-material slots
 const MATERIAL_TEXTURE_WORDS: u32 = 32u;   // 4 slots × 8 words, per material
 const TEXTURE_WORDS: u32 = 4u;             // per texture header
 const ATTRIBUTE_VEC4S: u32 = 5u;           // tri_attributes per triangle
@@ -112,7 +113,7 @@ fn texture_lookup(texture: u32, uv: vec2<f32>, srgb: bool) -> vec4<f32> {
 // The value of material `material`'s texture slot at barycentrics b of `tri`, or 1 when
 // the slot is empty.
 fn material_texture(material: u32, slot: u32, tri: u32, b: vec2<f32>, srgb: bool) -> vec4<f32> {
-    let r = 4u + MATERIAL_TEXTURE_WORDS * material + 8u * slot;
+    let r = MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * material + 8u * slot;
     let texture = texture_data[r];
     if texture == INVALID {
         return vec4<f32>(1.0);
@@ -130,7 +131,8 @@ fn material_alpha(kind: u32, roughness: f32) -> f32 {
     return select(a, max(a, 1e-3), kind == BSDF_ROUGH_CONDUCTOR || kind == BSDF_METALLIC_ROUGHNESS);
 }
 
-// Material `index` as it is at barycentrics b of triangle `tri`.
+// Material `index` as it is at barycentrics b of triangle `tri`, for its BSDF. Emission is
+// left at the factor: it is looked up where it is used (emission_at), not at every vertex.
 fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
     var m = materials[index];
     if !HAS_TEXTURES {
@@ -138,13 +140,12 @@ fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
     }
     let base = material_texture(index, SLOT_BASE_COLOR, tri, b, true) * triangle_color(tri, b);
     m.base_color = m.base_color * base;
-    if texture_data[4u + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_METALLIC_ROUGHNESS] != INVALID {
+    if texture_data[MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_METALLIC_ROUGHNESS] != INVALID {
         let mr = material_texture(index, SLOT_METALLIC_ROUGHNESS, tri, b, false);
         // The factor's roughness is sqrt(alpha); the texture's G scales it, B scales metallic.
         m.alpha = material_alpha(m.kind, sqrt(m.alpha) * mr.g);
         m.metallic *= mr.b;
     }
-    m.emission = vec4<f32>(m.emission.rgb * material_texture(index, SLOT_EMISSIVE, tri, b, true).rgb, m.emission.a);
     return m;
 }
 
@@ -216,7 +217,7 @@ fn emission_sampled_at(index: u32, tri: u32, b: vec2<f32>) -> vec3<f32> {
 
 // The shading normal n (unit, as authored) tilted by material `index`'s normal map.
 fn normal_mapped(index: u32, tri: u32, b: vec2<f32>, n: vec3<f32>) -> vec3<f32> {
-    if !HAS_NORMAL_MAPS || texture_data[4u + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_NORMAL] == INVALID {
+    if !HAS_NORMAL_MAPS || texture_data[MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_NORMAL] == INVALID {
         return n;
     }
     let base = ATTRIBUTE_VEC4S * tri;

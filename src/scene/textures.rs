@@ -111,13 +111,14 @@ impl TextureRef {
     /// KHR_texture_transform's matrix T · R · S for offset, rotation (radians) and scale.
     pub fn transform_of(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [f32; 6] {
         let (s, c) = rotation.sin_cos();
-        // The extension's GLSL: mat3(c, s, 0, −s, c, 0, 0, 0, 1), column-major, so the rows
-        // are (c, −s) and (s, c).
+        // Rows (c, s) and (−s, c): "counter-clockwise" in the extension means as seen in the
+        // image, whose v axis points down. The extension's GLSL reads as the transpose; the
+        // Khronos TextureTransformTest (its red marker) shows that transpose is the wrong way.
         [
             c * scale[0],
-            -s * scale[1],
+            s * scale[1],
             offset[0],
-            s * scale[0],
+            -s * scale[0],
             c * scale[1],
             offset[1],
         ]
@@ -236,8 +237,8 @@ mod tests {
                 [2.0, 1.0],
             ),
         };
-        // S: (1, 0) → (2, 0); R (90°): (2, 0) → (0, 2); T: → (0.5, 2).
+        // S: (1, 0) → (2, 0); R (90°): (2, 0) → (0, −2); T: → (0.5, −2).
         let uv = r.apply(Vec2::new(1.0, 0.0));
-        assert!((uv - Vec2::new(0.5, 2.0)).length() < 1e-6, "{uv}");
+        assert!((uv - Vec2::new(0.5, -2.0)).length() < 1e-6, "{uv}");
     }
 }

@@ -49,7 +49,9 @@ for dir in "$SAMPLES"/*/; do
     ext=${shot##*.}
     cp "$shot" "$OUT/$name-khronos.$ext"
     chmod u+w "$OUT/$name-khronos.$ext"
-    licence=$(grep -m 1 -o -E 'CC0|CC-BY 4.0|Creative Commons Attribution 4.0|Public domain' "$dir/README.md" || echo "see the model's README")
+    licence=$(grep -o -E 'CC0|CC-BY 4.0|Creative Commons Attribution 4.0' "$dir/README.md" | head -n 1 |
+        sed 's/Creative Commons Attribution 4.0/CC-BY 4.0/')
+    licence=${licence:-"see the model's README"}
     nonfinite=$(grep -o '"non_finite_samples": *[0-9]*' "$OUT/$name.json" | grep -o '[0-9]*$' || echo "?")
     printf '| %s | ![%s](gltf-samples/%s.png) | ![Khronos](gltf-samples/%s-khronos.%s) | %s s, %s non-finite | %s |\n' \
         "$name" "$name" "$name" "$name" "$ext" "$seconds" "$nonfinite" "$licence" >> "$PAGE"

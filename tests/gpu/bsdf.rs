@@ -145,6 +145,13 @@ fn cases() -> Vec<Case> {
             mode: 0,
         },
         Case {
+            name: "metallic-roughness, metallic 0.6, at the alpha floor (1e-3)",
+            material: wgsl_metallic_material(6, [0.9, 0.6, 0.3], 1e-3, 0.04, 0.6),
+            smooth: true,
+            lossless: false,
+            mode: 0,
+        },
+        Case {
             name: "metallic-roughness, metallic 0.9, rough",
             material: wgsl_metallic_material(6, [1.0, 1.0, 1.0], 0.8, 0.04, 0.9),
             smooth: true,

@@ -1,5 +1,5 @@
 //! Files in and out of the viewer: opening a scene (menu or drag and drop) or an environment
-//! map (menu; the scene is loaded again under it), saving the
+//! map (menu or drag and drop; the scene is loaded again under it), saving the
 //! current image as PNG or EXR with the batch renderer's writer, and the automation
 //! screenshot. The file dialog is egui_file's, drawn by egui itself, so it works the same
 //! under any window system (and under Xvfb).
@@ -126,7 +126,8 @@ pub fn load(app: &ViewerApp, session: &mut Session, path: PathBuf) {
     session.load(Some(path), opts);
 }
 
-pub fn handle_dropped_files(app: &ViewerApp, session: &mut Session, ui: &egui::Ui) {
+/// A dropped scene is loaded; a dropped `.exr` / `.hdr` lights the current scene.
+pub fn handle_dropped_files(app: &mut ViewerApp, session: &mut Session, ui: &egui::Ui) {
     let dropped: Vec<PathBuf> = ui.input(|i| {
         i.raw
             .dropped_files
@@ -135,7 +136,11 @@ pub fn handle_dropped_files(app: &ViewerApp, session: &mut Session, ui: &egui::U
             .collect()
     });
     if let Some(path) = dropped.into_iter().next() {
-        load(app, session, path);
+        if is_environment(&path) {
+            load_environment(app, session, path);
+        } else {
+            load(app, session, path);
+        }
     }
 }
 

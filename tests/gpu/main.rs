@@ -21,5 +21,6 @@ mod mis;
 mod render;
 mod scene_limits;
 mod splats;
+mod texture_lighting;
 mod textures;
 mod viewer;

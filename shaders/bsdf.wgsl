@@ -25,12 +25,10 @@ fn schlick_fresnel(f0: vec3<f32>, cos_theta: f32) -> vec3<f32> {
     return f0 + (1.0 - f0) * (m2 * m2 * m);
 }
 
-// The dielectric coat's Schlick Fresnel: F0 = m.coat.rgb, F90 = m.coat.a (glTF
-// KHR_materials_specular; F90 = 1 without it).
-fn coat_fresnel(m: Material, cos_theta: f32) -> vec3<f32> {
-    let k = clamp(1.0 - cos_theta, 0.0, 1.0);
-    let k2 = k * k;
-    return m.coat.rgb + (vec3<f32>(m.coat.a) - m.coat.rgb) * (k2 * k2 * k);
+fn schlick_fresnel1(f0: f32, cos_theta: f32) -> f32 {
+    let m = clamp(1.0 - cos_theta, 0.0, 1.0);
+    let m2 = m * m;
+    return f0 + (1.0 - f0) * (m2 * m2 * m);
 }
 
 // Unpolarised Fresnel reflectance of a smooth dielectric interface; cos_i > 0 on the
@@ -62,9 +60,8 @@ fn bsdf_reflects_here(m: Material, front: bool) -> bool {
 
 // Plastic: the probability of sampling the coat rather than the base.
 fn plastic_coat_probability(m: Material, cos_o: f32) -> f32 {
-    let f = coat_fresnel(m, cos_o);
-    let fo = (f.x + f.y + f.z) / 3.0;
-    let base = dot(1.0 - f, m.base_color.rgb) / 3.0;
+    let fo = schlick_fresnel1(m.coat_f0, cos_o);
+    let base = (1.0 - fo) * (m.base_color.x + m.base_color.y + m.base_color.z) / 3.0;
     if fo + base <= 0.0 {
         return 0.5;
     }
@@ -78,20 +75,15 @@ fn plastic_is_smooth(m: Material) -> bool {
 }
 
 fn plastic_diffuse(m: Material, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
-    let fo = coat_fresnel(m, wo.z);
-    let fi = coat_fresnel(m, wi.z);
-    return m.base_color.rgb * INV_PI * (1.0 - fo) * (1.0 - fi);
-}
-
-// D·G / (4 cos cos) of GGX reflection, without the Fresnel factor.
-fn ggx_reflection_dg(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
-    let h = normalize(wo + wi);
-    return ggx_d(h, alpha) * ggx_g2(wo, wi, alpha) / (4.0 * wo.z * wi.z);
+    let fo = schlick_fresnel1(m.coat_f0, wo.z);
+    let fi = schlick_fresnel1(m.coat_f0, wi.z);
+    return m.base_color.rgb * (INV_PI * (1.0 - fo) * (1.0 - fi));
 }
 
 fn ggx_reflection(f0: vec3<f32>, alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let h = normalize(wo + wi);
-    return schlick_fresnel(f0, dot(wo, h)) * ggx_reflection_dg(alpha, wo, wi);
+    let f = schlick_fresnel(f0, dot(wo, h));
+    return f * (ggx_d(h, alpha) * ggx_g2(wo, wi, alpha) / (4.0 * wo.z * wi.z));
 }
 
 fn ggx_reflection_pdf(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
@@ -115,7 +107,7 @@ fn metallic_roughness_glossy_probability(m: Material, cos_o: f32) -> f32 {
 fn metallic_roughness_eval(m: Material, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let h = normalize(wo + wi);
     let cos_h = dot(wo, h);
-    let fresnel = (1.0 - m.metallic) * coat_fresnel(m, cos_h)
+    let fresnel = (1.0 - m.metallic) * vec3<f32>(schlick_fresnel1(m.coat_f0, cos_h))
         + m.metallic * schlick_fresnel(m.base_color.rgb, cos_h);
     let dg = ggx_d(h, m.alpha) * ggx_g2(wo, wi, m.alpha) / (4.0 * wo.z * wi.z);
     return (1.0 - m.metallic) * plastic_diffuse(m, wo, wi) + fresnel * dg;
@@ -141,7 +133,7 @@ fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3
             if HAS_PLASTIC {
                 var f = plastic_diffuse(m, wo, wi);
                 if !plastic_is_smooth(m) {
-                    f += coat_fresnel(m, dot(wo, normalize(wo + wi))) * ggx_reflection_dg(m.alpha, wo, wi);
+                    f += ggx_reflection(vec3<f32>(m.coat_f0), m.alpha, wo, wi);
                 }
                 return f * wi.z;
             }
@@ -273,8 +265,8 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
                 let p_coat = plastic_coat_probability(m, wo.z);
                 if u.z < p_coat {
                     if plastic_is_smooth(m) {
-                        let fo = coat_fresnel(m, wo.z);
-                        return BsdfSample(reflect_local(wo), fo / p_coat, 0.0, 1.0, true);
+                        let fo = schlick_fresnel1(m.coat_f0, wo.z);
+                        return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, 1.0, true);
                     }
                     let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
                     return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);

@@ -54,17 +54,14 @@ const MODE_IMPORTANCE: u32 = 1u;
 struct Material {
     base_color: vec4<f32>,   // rgb; a = coverage (alpha factor × texture × vertex colour)
     emission: vec4<f32>,     // rgb radiance; a = normal map scale
-    // Plastic, metallic-roughness: the dielectric coat's Fresnel, F0 in rgb (from the IOR and
-    // KHR_materials_specular's colour and factor) and F90 in a (the specular factor).
-    coat: vec4<f32>,
     alpha: f32,              // GGX alpha = roughness²
     ior: f32,
+    coat_f0: f32,            // plastic, metallic-roughness: F0 of the dielectric coat
     kind: u32,
     double_sided: u32,
     metallic: f32,           // metallic-roughness: the metal's share
     alpha_mode: u32,         // ALPHA_* (coverage test in traversal)
     alpha_cutoff: f32,
-    pad0: u32,
 }
 
 const ALPHA_OPAQUE: u32 = 0u;

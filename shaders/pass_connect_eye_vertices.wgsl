@@ -53,8 +53,9 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
 // Shadow rays traced by this invocation, counted once at its end.
 var<private> shadow_rays: u32;
 
-fn next_event_estimate(v: PathVertex, rng: ptr<function, Rng>, pixel: u32, t: u32) -> vec3<f32> {
-    let b = vertex_bsdf(v);
+// `b` is v's BSDF (vertex_bsdf), evaluated once per eye vertex for all its techniques: with
+// textures it is the costly part.
+fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pixel: u32, t: u32) -> vec3<f32> {
     let ls = sample_light(b.p, rng_3d(rng));
     if ls.pdf <= 0.0 || max3(ls.li) <= 0.0 {
         return vec3<f32>(0.0);
@@ -95,8 +96,7 @@ fn next_event_estimate(v: PathVertex, rng: ptr<function, Rng>, pixel: u32, t: u3
 }
 
 // s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point).
-fn connect_vertices(v: PathVertex, lv: PathVertex, pixel: u32, s: u32, t: u32) -> vec3<f32> {
-    let e = vertex_bsdf(v);
+fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s: u32, t: u32) -> vec3<f32> {
     let l = vertex_bsdf(lv);
     let d = l.p - e.p;
     let dist2 = dot(d, d);
@@ -167,9 +167,10 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         return;
     }
     shadow_rays = 0u;
+    let b = vertex_bsdf(v);
     if depth < params.max_depth {
         var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
-        radiance += next_event_estimate(v, &rng, pixel, t);
+        radiance += next_event_estimate(v, b, &rng, pixel, t);
     }
     if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
         let light_path = local % params.light_path_count;
@@ -180,7 +181,7 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         for (var j = 1u; j < last; j += 1u) {
             let lv = light_vertices[lbase + j];
             if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
-                radiance += connect_vertices(v, lv, pixel, j + 1u, t);
+                radiance += connect_vertices(v, b, lv, pixel, j + 1u, t);
             }
         }
     }

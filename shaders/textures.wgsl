@@ -10,15 +10,13 @@
 // HAS_NORMAL_MAPS) is false, so scenes without textures compile none of this.
 
 const MATERIAL_TABLES: u32 = 4u;           // first word of the per-material slots
-const MATERIAL_TEXTURE_WORDS: u32 = 48u;   // 6 slots × 8 words, per material
+const MATERIAL_TEXTURE_WORDS: u32 = 32u;   // 4 slots × 8 words, per material
 const TEXTURE_WORDS: u32 = 4u;             // per texture header
 const ATTRIBUTE_VEC4S: u32 = 5u;           // tri_attributes per triangle
 const SLOT_BASE_COLOR: u32 = 0u;
 const SLOT_METALLIC_ROUGHNESS: u32 = 1u;
 const SLOT_NORMAL: u32 = 2u;
 const SLOT_EMISSIVE: u32 = 3u;
-const SLOT_SPECULAR: u32 = 4u;
-const SLOT_SPECULAR_COLOR: u32 = 5u;
 const WRAP_REPEAT: u32 = 0u;
 const WRAP_CLAMP: u32 = 1u;
 const WRAP_MIRRORED: u32 = 2u;
@@ -147,14 +145,6 @@ fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
         // The factor's roughness is sqrt(alpha); the texture's G scales it, B scales metallic.
         m.alpha = material_alpha(m.kind, sqrt(m.alpha) * mr.g);
         m.metallic *= mr.b;
-    }
-    let spec = MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_SPECULAR;
-    if texture_data[spec] != INVALID || texture_data[spec + 8u] != INVALID {
-        // KHR_materials_specular: F0 = min(F0 · colour texture, F90) · A, F90 = factor · A
-        // (the factor's min(·, 1) is taken before the colour texture, see texture_buffers.rs).
-        let a = material_texture(index, SLOT_SPECULAR, tri, b, false).a;
-        let colour = material_texture(index, SLOT_SPECULAR_COLOR, tri, b, true).rgb;
-        m.coat = vec4<f32>(min(m.coat.rgb * colour, vec3<f32>(m.coat.a)) * a, m.coat.a * a);
     }
     return m;
 }

@@ -11,15 +11,14 @@ use bytemuck::{Pod, Zeroable};
 pub struct GpuMaterial {
     pub base_color: [f32; 4],
     pub emission: [f32; 4],
-    pub coat: [f32; 4],
     pub alpha: f32,
     pub ior: f32,
+    pub coat_f0: f32,
     pub kind: u32,
     pub double_sided: u32,
     pub metallic: f32,
     pub alpha_mode: u32,
     pub alpha_cutoff: f32,
-    pub pad0: u32,
 }
 
 /// `Light` in common.wgsl.
@@ -138,15 +137,14 @@ mod tests {
             &[
                 ("base_color", offset_of!(GpuMaterial, base_color)),
                 ("emission", offset_of!(GpuMaterial, emission)),
-                ("coat", offset_of!(GpuMaterial, coat)),
                 ("alpha", offset_of!(GpuMaterial, alpha)),
                 ("ior", offset_of!(GpuMaterial, ior)),
+                ("coat_f0", offset_of!(GpuMaterial, coat_f0)),
                 ("kind", offset_of!(GpuMaterial, kind)),
                 ("double_sided", offset_of!(GpuMaterial, double_sided)),
                 ("metallic", offset_of!(GpuMaterial, metallic)),
                 ("alpha_mode", offset_of!(GpuMaterial, alpha_mode)),
                 ("alpha_cutoff", offset_of!(GpuMaterial, alpha_cutoff)),
-                ("pad0", offset_of!(GpuMaterial, pad0)),
             ],
             size_of::<GpuMaterial>(),
         );

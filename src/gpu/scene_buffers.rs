@@ -42,9 +42,7 @@ pub fn bsdf_code(kind: BsdfKind) -> u32 {
 }
 
 pub fn gpu_material(m: &crate::scene::Material) -> GpuMaterial {
-    // KHR_materials_specular: F0 = min(F0(ior) · specularColor, 1) · specular, F90 = specular.
-    let f0_ior = ((m.ior - 1.0) / (m.ior + 1.0)).powi(2);
-    let f0 = (f0_ior * m.specular_color).min(glam::Vec3::ONE) * m.specular;
+    let f0 = ((m.ior - 1.0) / (m.ior + 1.0)).powi(2) * m.specular;
     let glossy_floor = matches!(
         m.kind,
         BsdfKind::RoughConductor | BsdfKind::MetallicRoughness
@@ -58,18 +56,14 @@ pub fn gpu_material(m: &crate::scene::Material) -> GpuMaterial {
     GpuMaterial {
         base_color: m.base_color.extend(m.alpha).to_array(),
         emission: m.emission.extend(normal_scale).to_array(),
-        coat: f0
-            .clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
-            .extend(m.specular.clamp(0.0, 1.0))
-            .to_array(),
         alpha: (m.roughness * m.roughness).max(if glossy_floor { 1e-3 } else { 0.0 }),
         ior: m.ior,
+        coat_f0: f0.clamp(0.0, 1.0),
         kind: bsdf_code(m.kind),
         double_sided: m.double_sided as u32,
         metallic: m.metallic,
         alpha_mode,
         alpha_cutoff,
-        pad0: 0,
     }
 }
 

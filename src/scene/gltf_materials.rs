@@ -6,7 +6,12 @@ use crate::scene::textures::{AlphaMode, MaterialTextures};
 
 /// Material texture slots that the renderer does not read. occlusionTexture is left out on
 /// purpose: a path tracer computes occlusion, so it is not needed and not warned about.
-const IGNORED_TEXTURES: &[&str] = &["transmissionTexture", "thicknessTexture"];
+const IGNORED_TEXTURES: &[&str] = &[
+    "specularTexture",
+    "specularColorTexture",
+    "transmissionTexture",
+    "thicknessTexture",
+];
 
 impl Importer<'_> {
     /// Converts every glTF material, in order, so glTF material i is Scene::materials[i].
@@ -72,18 +77,6 @@ impl Importer<'_> {
             let t = i.extension_value("KHR_texture_transform");
             out.emissive = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
         }
-        if let Some(spec) = m.specular() {
-            if let Some(i) = spec.specular_texture() {
-                let w = format!("{what}: specularTexture");
-                let t = i.extension_value("KHR_texture_transform");
-                out.specular = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-            }
-            if let Some(i) = spec.specular_color_texture() {
-                let w = format!("{what}: specularColorTexture");
-                let t = i.extension_value("KHR_texture_transform");
-                out.specular_color = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-            }
-        }
         Ok(out)
     }
 
@@ -124,7 +117,6 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
     let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
     let mut ior = m.ior().unwrap_or(1.5);
     let specular = m.specular().map_or(1.0, |s| s.specular_factor());
-    let specular_color = Vec3::from(m.specular().map_or([1.0; 3], |s| s.specular_color_factor()));
     let strength = m.emissive_strength().unwrap_or(1.0);
     let emission = Vec3::from(m.emissive_factor()) * strength;
     let factors = [
@@ -137,10 +129,7 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         ior,
         specular,
     ];
-    if factors.iter().any(|f| !f.is_finite())
-        || !emission.is_finite()
-        || !specular_color.is_finite()
-    {
+    if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() {
         return Err(format!("{what}: a factor is not finite"));
     }
     if ior < 1.0 {
@@ -177,7 +166,6 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         roughness,
         ior,
         specular: specular.max(0.0),
-        specular_color: specular_color.max(Vec3::ZERO),
         emission: emission.max(Vec3::ZERO),
         double_sided: m.double_sided(),
         metallic,

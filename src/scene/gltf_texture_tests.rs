@@ -265,29 +265,3 @@ fn vertex_colours_second_uvs_and_tangents_are_read() {
         );
     }
 }
-
-#[test]
-fn specular_colour_factor_and_textures_are_read() {
-    let mut bin = Bin::default();
-    let material = json!({"pbrMetallicRoughness": {"metallicFactor": 0.0},
-        "extensions": {"KHR_materials_specular": {"specularFactor": 0.5,
-            "specularColorFactor": [1.0, 0.5, 0.25],
-            "specularTexture": {"index": 0}, "specularColorTexture": {"index": 0}}}});
-    let rest = json!({"images": [{"uri": format!("data:image/png;base64,{}", b64(&png(1, 1, &[[255, 128, 0, 200]])))}],
-                      "textures": [{"source": 0}], "extensionsUsed": ["KHR_materials_specular"]});
-    let doc = textured_doc(&mut bin, material, rest, &[]);
-    let s = load_json("specular.gltf", &bin.doc(doc)).unwrap();
-    let m = &s.materials[0];
-    assert_eq!(m.kind, BsdfKind::Plastic);
-    assert_eq!(
-        (m.specular, m.specular_color),
-        (0.5, Vec3::new(1.0, 0.5, 0.25))
-    );
-    assert!(m.textures.specular.is_some() && m.textures.specular_color.is_some());
-    // F0 = min(0.04 · colour, 1) · 0.5, F90 = 0.5.
-    let g = crate::gpu::scene_buffers::gpu_material(m);
-    let expected = [0.02, 0.01, 0.005, 0.5];
-    for (a, b) in g.coat.iter().zip(expected) {
-        assert!((a - b).abs() < 1e-6, "{:?}", g.coat);
-    }
-}

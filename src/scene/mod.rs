@@ -112,10 +112,8 @@ pub struct Material {
     pub roughness: f32,
     /// Index of refraction of the interior (dielectrics) or of the coat (plastic).
     pub ior: f32,
-    /// KHR_materials_specular specularFactor: the coat's F90, and a scale of its F0.
+    /// KHR_materials_specular specularFactor (scales the coat's F0 in plastic).
     pub specular: f32,
-    /// KHR_materials_specular specularColorFactor: tints the coat's F0 (linear).
-    pub specular_color: Vec3,
     /// Emitted radiance: emissiveFactor × emissive_strength.
     pub emission: Vec3,
     /// Emission and shading on both faces. Otherwise emission leaves the front face only.
@@ -143,7 +141,6 @@ impl Material {
             roughness: 1.0,
             ior: 1.5,
             specular: 1.0,
-            specular_color: Vec3::ONE,
             emission: Vec3::ZERO,
             double_sided: false,
             metallic: match kind {

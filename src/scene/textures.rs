@@ -145,10 +145,6 @@ pub struct MaterialTextures {
     pub normal: Option<(TextureRef, f32)>,
     /// sRGB emission, times emissiveFactor × emissive strength.
     pub emissive: Option<TextureRef>,
-    /// KHR_materials_specular specularTexture: A scales specularFactor.
-    pub specular: Option<TextureRef>,
-    /// KHR_materials_specular specularColorTexture: sRGB, tints the coat's F0.
-    pub specular_color: Option<TextureRef>,
 }
 
 impl MaterialTextures {
@@ -157,8 +153,6 @@ impl MaterialTextures {
             || self.metallic_roughness.is_some()
             || self.normal.is_some()
             || self.emissive.is_some()
-            || self.specular.is_some()
-            || self.specular_color.is_some()
     }
 }
 

@@ -1,9 +1,7 @@
 //! BSDF unit tests on the GPU: WGSL functions against Rust f64 references, sample/eval/pdf
 //! consistency, and energy conservation (albedo ≤ 1) for every kind.
 
-use crate::harness::{
-    TestRng, run_pure, wgsl_coloured_plastic, wgsl_material, wgsl_metallic_material,
-};
+use crate::harness::{TestRng, run_pure, wgsl_material, wgsl_metallic_material};
 
 fn fresnel_dielectric_f64(cos_i: f64, eta: f64) -> f64 {
     let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
@@ -34,7 +32,7 @@ fn wgsl_scalar_functions_match_f64_references() {
     }
     let kernel = "fn test_kernel(i: u32, x: vec4<f32>) {
         let m = normalize(vec3<f32>(sqrt(1.0 - x.x * x.x), 0.0, x.x));
-        t_write(i, 0u, vec4<f32>(fresnel_dielectric(x.x, x.y), ggx_d(m, x.z), schlick_fresnel(vec3<f32>(0.04), x.x).x, 0.0));
+        t_write(i, 0u, vec4<f32>(fresnel_dielectric(x.x, x.y), ggx_d(m, x.z), schlick_fresnel1(0.04, x.x), 0.0));
     }";
     let out = run_pure(kernel, &inputs, 1);
     for (x, o) in inputs.iter().zip(&out) {
@@ -128,20 +126,6 @@ fn cases() -> Vec<Case> {
         Case {
             name: "rough plastic",
             material: wgsl_material(5, [1.0, 1.0, 1.0], 0.3, 1.5, 0.04),
-            smooth: true,
-            lossless: false,
-            mode: 0,
-        },
-        Case {
-            name: "rough plastic, coloured coat (F0 0.3/0.08/0.02, F90 0.7)",
-            material: wgsl_coloured_plastic([0.9, 0.7, 0.5], 0.2, [0.3, 0.08, 0.02], 0.7),
-            smooth: true,
-            lossless: false,
-            mode: 0,
-        },
-        Case {
-            name: "smooth plastic, coloured coat",
-            material: wgsl_coloured_plastic([1.0, 1.0, 1.0], 0.0, [0.5, 0.1, 0.02], 1.0),
             smooth: true,
             lossless: false,
             mode: 0,

@@ -3,8 +3,7 @@
 //! chi2 tests do). A cell for "no sample" checks that the pdf integrates to the valid mass.
 
 use crate::harness::{
-    TestRng, run_pure, run_with_scene, scene_renderer, wgsl_coloured_plastic, wgsl_material,
-    wgsl_metallic_material,
+    TestRng, run_pure, run_with_scene, scene_renderer, wgsl_material, wgsl_metallic_material,
 };
 use crate::scenes;
 use bidir::scene::BsdfKind;
@@ -195,16 +194,6 @@ fn chi2_rough_plastic_mixture() {
     chi2_pure(
         "rough plastic",
         &bsdf_body(&m, Vec3::new(0.6, 0.0, 0.5)),
-        default_grid(),
-    );
-}
-
-#[test]
-fn chi2_rough_plastic_with_a_coloured_coat() {
-    let m = wgsl_coloured_plastic([0.3, 0.6, 0.9], 0.3, [0.4, 0.1, 0.03], 0.6);
-    chi2_pure(
-        "coloured-coat plastic",
-        &bsdf_body(&m, Vec3::new(0.5, -0.2, 0.6)),
         default_grid(),
     );
 }

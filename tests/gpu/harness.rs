@@ -193,15 +193,6 @@ pub fn wgsl_metallic_material(
     wgsl_material_with(kind, base, alpha, 1.5, coat_f0, metallic)
 }
 
-/// A WGSL plastic `Material` with a coloured coat (KHR_materials_specular): F0 per channel
-/// and F90.
-pub fn wgsl_coloured_plastic(base: [f32; 3], alpha: f32, f0: [f32; 3], f90: f32) -> String {
-    format!(
-        "Material(vec4<f32>({:?}, {:?}, {:?}, 1.0), vec4<f32>(0.0), vec4<f32>({:?}, {:?}, {:?}, {f90:?}), {alpha:?}, 1.5, 5u, 0u, 0.0, 0u, 0.0, 0u)",
-        base[0], base[1], base[2], f0[0], f0[1], f0[2]
-    )
-}
-
 fn wgsl_material_with(
     kind: u32,
     base: [f32; 3],
@@ -211,7 +202,7 @@ fn wgsl_material_with(
     metallic: f32,
 ) -> String {
     format!(
-        "Material(vec4<f32>({:?}, {:?}, {:?}, 1.0), vec4<f32>(0.0), vec4<f32>({coat_f0:?}, {coat_f0:?}, {coat_f0:?}, 1.0), {alpha:?}, {ior:?}, {kind}u, 0u, {metallic:?}, 0u, 0.0, 0u)",
+        "Material(vec4<f32>({:?}, {:?}, {:?}, 1.0), vec4<f32>(0.0), {alpha:?}, {ior:?}, {coat_f0:?}, {kind}u, 0u, {metallic:?}, 0u, 0.0)",
         base[0], base[1], base[2]
     )
 }

@@ -1,11 +1,10 @@
-//! Textures that light, cover and tint: PT = LT = BPT on a scene lit only by an emissive
-//! texture (and the same light as separate untextured squares), alpha MASK and BLEND
-//! coverage against an exact image in PT, LT and BPT, and KHR_materials_specular's
-//! textures against the same values as factors.
+//! Textures that light and cover: PT = LT = BPT on a scene lit only by an emissive texture
+//! (and the same light as separate untextured squares), and alpha MASK and BLEND coverage
+//! against an exact image in PT, LT and BPT.
 
 use crate::convergence::{assert_same_image, render_chunks};
-use crate::gltf_builder::{Gltf, camera_node, corner_uvs, quad};
-use crate::textures::{SIZE, sky};
+use crate::gltf_builder::{Gltf, corner_uvs, quad};
+use crate::textures::SIZE;
 use bidir::render::Algorithm;
 use bidir::scene::textures::srgb_to_linear;
 use bidir::scene::{LoadOptions, Scene};
@@ -278,53 +277,4 @@ fn alpha_mask_and_blend_cover_what_the_texture_says_in_pt_lt_and_bpt() {
         assert_same_image(&format!("{name}: LT vs PT"), &lt, &pt, &|_| true);
         assert_same_image(&format!("{name}: BPT vs PT"), &bpt, &pt, &|_| true);
     }
-}
-
-/// A glossy plastic quad under a white sky whose coat is tinted either by
-/// specularColorFactor or by a constant specularColorTexture of the same (linear) colour,
-/// and weighted by a constant specularTexture alpha or the same specularFactor.
-fn tinted_coat(textured: bool) -> Scene {
-    let mut g = Gltf::default();
-    let q = quad(&mut g, [0.0, 0.0, 1.0]);
-    let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
-    // sRGB 255/160/60 is linear (1, 0.3515, 0.0452); alpha 128 is 0.502.
-    g.png("tint.png", 2, 2, &[[255, 160, 60, 128]; 4]);
-    let colour = [
-        1.0,
-        srgb_to_linear(160.0 / 255.0),
-        srgb_to_linear(60.0 / 255.0),
-    ];
-    let specular = if textured {
-        json!({"specularFactor": 1.0, "specularColorFactor": [1.0, 1.0, 1.0],
-               "specularTexture": {"index": 0}, "specularColorTexture": {"index": 0}})
-    } else {
-        json!({"specularFactor": 128.0 / 255.0, "specularColorFactor": colour})
-    };
-    let (camera, camera_node) = camera_node(1.0);
-    let rest = json!({
-        "meshes": [{"primitives": [{"attributes": {"POSITION": q.position, "NORMAL": q.normal, "TEXCOORD_0": uv},
-            "indices": q.indices, "material": 0}]}],
-        "materials": [{"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.3,
-            "baseColorFactor": [0.2, 0.2, 0.2, 1.0]},
-            "extensions": {"KHR_materials_specular": specular, "KHR_materials_ior": {"ior": 3.0}}}],
-        "images": [{"uri": "tint.png"}],
-        "textures": [{"source": 0}],
-        "cameras": [camera],
-        "nodes": [{"mesh": 0}, camera_node],
-        "extensionsUsed": ["KHR_materials_specular", "KHR_materials_ior"],
-    });
-    g.load("tinted_coat", rest, &sky()).unwrap()
-}
-
-#[test]
-fn specular_colour_and_weight_textures_tint_the_coat_like_their_factors() {
-    let textured = render_chunks(&tinted_coat(true), Algorithm::Pt, SIZE, 2, 8, 16);
-    let factors = render_chunks(&tinted_coat(false), Algorithm::Pt, SIZE, 2, 8, 16);
-    assert_same_image("specular textures vs factors", &textured, &factors, &|_| {
-        true
-    });
-    // The tint shows: red reflects more than blue.
-    let m = factors.mean_image();
-    let (r, b): (f64, f64) = m.iter().fold((0.0, 0.0), |(r, b), p| (r + p[0], b + p[2]));
-    assert!(r > 1.1 * b, "red {r} vs blue {b}");
 }

@@ -2,8 +2,8 @@
 //! quad filling the frame under a uniform sky of 1, at depth 2, is its albedo, so every pixel
 //! must equal the box-filtered linear albedo of the texels under it (sRGB decoding, UV
 //! orientation, wrap modes, filtering, KHR_texture_transform, TEXCOORD_1); and a constant
-//! tilted normal map renders like tilted shading normals. Textures that light, cover and
-//! tint are in `texture_lighting.rs`.
+//! tilted normal map renders like tilted shading normals. Textures that light and cover
+//! are in `texture_lighting.rs`.
 
 use crate::convergence::{Chunked, assert_same_image, render_chunks};
 use crate::gltf_builder::{Gltf, camera_node, corner_uvs, quad};
@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 
 pub const SIZE: u32 = 32;
 
-pub fn sky() -> LoadOptions {
+fn sky() -> LoadOptions {
     LoadOptions {
         background: Some(Vec3::ONE),
         ..Default::default()

@@ -25,6 +25,15 @@ fn texture_data_f32(i: u32) -> f32 {
     return bitcast<f32>(texture_data[i]);
 }
 
+// The first word of material `material`'s texture slot `slot` (its texture index).
+fn slot_word(material: u32, slot: u32) -> u32 {
+    return MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * material + 8u * slot;
+}
+
+fn has_texture(material: u32, slot: u32) -> bool {
+    return texture_data[slot_word(material, slot)] != INVALID;
+}
+
 // Texture coordinate set `set` of triangle `tri` at barycentrics b = (b1, b2).
 fn triangle_uv(tri: u32, uv_set: u32, b: vec2<f32>) -> vec2<f32> {
     let base = ATTRIBUTE_VEC4S * tri;
@@ -113,7 +122,7 @@ fn texture_lookup(texture: u32, uv: vec2<f32>, srgb: bool) -> vec4<f32> {
 // The value of material `material`'s texture slot at barycentrics b of `tri`, or 1 when
 // the slot is empty.
 fn material_texture(material: u32, slot: u32, tri: u32, b: vec2<f32>, srgb: bool) -> vec4<f32> {
-    let r = MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * material + 8u * slot;
+    let r = slot_word(material, slot);
     let texture = texture_data[r];
     if texture == INVALID {
         return vec4<f32>(1.0);
@@ -140,7 +149,7 @@ fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
     }
     let base = material_texture(index, SLOT_BASE_COLOR, tri, b, true) * triangle_color(tri, b);
     m.base_color = m.base_color * base;
-    if texture_data[MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_METALLIC_ROUGHNESS] != INVALID {
+    if has_texture(index, SLOT_METALLIC_ROUGHNESS) {
         let mr = material_texture(index, SLOT_METALLIC_ROUGHNESS, tri, b, false);
         // The factor's roughness is sqrt(alpha); the texture's G scales it, B scales metallic.
         m.alpha = material_alpha(m.kind, sqrt(m.alpha) * mr.g);
@@ -180,19 +189,19 @@ fn coverage(index: u32, tri: u32, b: vec2<f32>) -> f32 {
 // LT and BPT see the same surfaces.
 fn alpha_passes(tri: u32, b: vec2<f32>, org: vec3<f32>, dir: vec3<f32>) -> bool {
     let index = triangle_material(tri);
-    let m = materials[index];
-    if m.alpha_mode == ALPHA_OPAQUE {
+    let mode = materials[index].alpha_mode;
+    if mode == ALPHA_OPAQUE {
         return false;
     }
-    let a = base_alpha(index, tri, b);
-    if m.alpha_mode == ALPHA_MASK {
-        return a < m.alpha_cutoff;
+    let c = coverage(index, tri, b);
+    if mode == ALPHA_MASK {
+        return c == 0.0;
     }
     let o = bitcast<vec3<u32>>(org);
     let d = bitcast<vec3<u32>>(dir);
     let key = vec4<u32>(o.x ^ d.z, o.y ^ d.x, o.z ^ d.y, tri ^ (params.iteration * 0x9e3779b9u) ^ params.seed);
     let u = f32(pcg4d(key).x >> 8u) * (1.0 / 16777216.0);
-    return u >= a;
+    return u >= c;
 }
 
 // Emitted radiance of material `index` at barycentrics b of triangle `tri`, where a ray hit it.
@@ -217,7 +226,7 @@ fn emission_sampled_at(index: u32, tri: u32, b: vec2<f32>) -> vec3<f32> {
 
 // The shading normal n (unit, as authored) tilted by material `index`'s normal map.
 fn normal_mapped(index: u32, tri: u32, b: vec2<f32>, n: vec3<f32>) -> vec3<f32> {
-    if !HAS_NORMAL_MAPS || texture_data[MATERIAL_TABLES + MATERIAL_TEXTURE_WORDS * index + 8u * SLOT_NORMAL] == INVALID {
+    if !HAS_NORMAL_MAPS || !has_texture(index, SLOT_NORMAL) {
         return n;
     }
     let base = ATTRIBUTE_VEC4S * tri;

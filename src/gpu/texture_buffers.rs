@@ -26,6 +26,8 @@ use crate::scene::Scene;
 use crate::scene::limits::SizeNeed;
 use crate::scene::textures::TextureRef;
 
+/// Words before the material slots (textures.wgsl MATERIAL_TABLES).
+pub const HEADER_WORDS: usize = 4;
 pub const MATERIAL_TEXTURE_WORDS: usize = 32;
 pub const TEXTURE_HEADER_WORDS: usize = 4;
 pub const ATTRIBUTE_VEC4S: usize = 5;
@@ -38,7 +40,7 @@ pub fn has_attributes(scene: &Scene) -> bool {
 /// The sizes [`texture_data`] and [`triangle_attributes`] will have, for the limit checks.
 pub fn needs<'a>(scene: &Scene) -> [SizeNeed<'a>; 2] {
     let texels: u64 = scene.textures.iter().map(|t| t.texels.len() as u64).sum();
-    let words = 4
+    let words = HEADER_WORDS as u64
         + (MATERIAL_TEXTURE_WORDS * scene.materials.len()) as u64
         + (TEXTURE_HEADER_WORDS * scene.textures.len()) as u64
         + texels;
@@ -65,7 +67,7 @@ fn slot_words(r: Option<&TextureRef>) -> [u32; 8] {
 
 /// The `texture_data` words of `scene` (layout in the module comment).
 pub fn texture_data(scene: &Scene) -> Vec<u32> {
-    let headers = 4 + MATERIAL_TEXTURE_WORDS * scene.materials.len();
+    let headers = HEADER_WORDS + MATERIAL_TEXTURE_WORDS * scene.materials.len();
     let texels_start = headers + TEXTURE_HEADER_WORDS * scene.textures.len();
     let texels: usize = scene.textures.iter().map(|t| t.texels.len()).sum();
     let mut out = Vec::with_capacity(texels_start + texels);

@@ -5,9 +5,9 @@
 
 use crate::chi2::chi2_p_value;
 use crate::convergence::{assert_same_image, primary_hits, render_chunks};
-use crate::harness::{TestRng, ctx, run_with_scene, scene_renderer};
+use crate::harness::{TestRng, run_with_scene, scene_renderer};
 use crate::scenes;
-use bidir::render::{Algorithm, RenderSettings, Renderer};
+use bidir::render::Algorithm;
 use bidir::scene::environment::{EnvironmentMap, EnvironmentOptions};
 use bidir::scene::{BsdfKind, Scene};
 use glam::{DVec3, Vec3};
@@ -61,30 +61,10 @@ fn sphere_under(map: EnvironmentMap, subdivisions: u32) -> Scene {
     s
 }
 
+/// The RGB image of `spp` samples (furnace.rs's render, which also checks every sample finite).
 fn render(scene: &Scene, algorithm: Algorithm, size: u32, spp: u32, depth: u32) -> Vec<[f32; 3]> {
-    let mut r = Renderer::new(
-        ctx(),
-        scene,
-        RenderSettings {
-            width: size,
-            height: size,
-            max_depth: depth,
-            algorithm,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    r.render_samples(spp).unwrap();
-    assert_eq!(
-        r.counters().non_finite,
-        0,
-        "{algorithm:?}: non-finite samples"
-    );
-    r.read_image()
-        .unwrap()
-        .iter()
-        .map(|p| [p[0], p[1], p[2]])
-        .collect()
+    let (img, _) = crate::furnace::render(scene, size, spp, depth, algorithm);
+    img.iter().map(|p| [p[0], p[1], p[2]]).collect()
 }
 
 /// Mean luminance of the image columns [x0, x1).

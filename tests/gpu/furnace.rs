@@ -11,7 +11,8 @@ use glam::Vec3;
 
 const ALL: [Algorithm; 3] = [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt];
 
-fn render(
+/// Renders `spp` samples at seed 7 and checks that every sample was finite.
+pub fn render(
     scene: &bidir::scene::Scene,
     size: u32,
     spp: u32,

@@ -69,8 +69,10 @@ fn the_viewer_window_renders_screenshots_and_exits_cleanly() {
             "128",
             "--max-depth",
             "4",
+            // 40 frames sometimes ended before the first BPT iteration at 128² completed
+            // when the other CLI tests loaded the two cores (0 spp after 59 frames, 3.3 s).
             "--exit-after-frames",
-            "40",
+            "100",
             "--screenshot",
             "shot.png",
         ])

@@ -16,7 +16,7 @@ struct BvhNode {
 @group(0) @binding(2) var<storage, read> tri_geometry: array<vec4<f32>>;
 // Per triangle: the octahedral-encoded vertex normals n0, n1, n2 (w unused).
 @group(0) @binding(3) var<storage, read> tri_normals: array<vec4<u32>>;
-@group(0) @binding(4) var<storage, read> materials: array<Material>;
+@group(0) @binding(4) var<storage, read> materials: array<PackedMaterial>;
 @group(0) @binding(5) var<storage, read> lights: array<Light>;
 // Cumulative pick probabilities: light_cdf[i] = Σ_{j<i} p_j, light_cdf[n] = 1.
 @group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
@@ -60,6 +60,20 @@ const COUNTER_RAYS_EYE: u32 = 5u;             // rays traced by trace_eye_subpat
 const COUNTER_RAYS_CONNECT: u32 = 6u;         // shadow rays of connect_eye_vertices
 const COUNTER_RAYS_SPLAT: u32 = 7u;           // shadow rays of splat_light_vertices
 const COUNTERS: u32 = 8u;
+
+// Material `i` unpacked for its BSDF (common.wgsl). Its kind, sidedness and alpha mode alone are
+// cheaper read from the packed flags.
+fn load_material(i: u32) -> Material {
+    return unpack_material(materials[i]);
+}
+
+fn material_double_sided(i: u32) -> bool {
+    return (materials[i].flags & 0x100u) != 0u;
+}
+
+fn material_alpha_mode(i: u32) -> u32 {
+    return (materials[i].flags >> 9u) & 3u;
+}
 
 // A flat invocation index over a 2-D dispatch of 64-wide workgroups.
 fn flat_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {

@@ -25,10 +25,12 @@ fn schlick_fresnel(f0: vec3<f32>, cos_theta: f32) -> vec3<f32> {
     return f0 + (1.0 - f0) * (m2 * m2 * m);
 }
 
-fn schlick_fresnel1(f0: f32, cos_theta: f32) -> f32 {
-    let m = clamp(1.0 - cos_theta, 0.0, 1.0);
-    let m2 = m * m;
-    return f0 + (1.0 - f0) * (m2 * m2 * m);
+// The dielectric coat's Schlick Fresnel: F0 = m.coat.rgb, F90 = m.coat.a (glTF
+// KHR_materials_specular; F90 = 1 without it).
+fn coat_fresnel(m: Material, cos_theta: f32) -> vec3<f32> {
+    let k = clamp(1.0 - cos_theta, 0.0, 1.0);
+    let k2 = k * k;
+    return m.coat.rgb + (vec3<f32>(m.coat.a) - m.coat.rgb) * (k2 * k2 * k);
 }
 
 // Unpolarised Fresnel reflectance of a smooth dielectric interface; cos_i > 0 on the
@@ -51,17 +53,32 @@ fn reflect_local(wo: vec3<f32>) -> vec3<f32> {
 // Whether a material has a non-delta lobe that light sampling (NEE) can connect to.
 fn bsdf_has_smooth_part(m: Material) -> bool {
     return (HAS_LAMBERT && m.kind == BSDF_LAMBERT) || (HAS_ROUGH_CONDUCTOR && m.kind == BSDF_ROUGH_CONDUCTOR)
-        || (HAS_PLASTIC && m.kind == BSDF_PLASTIC) || (HAS_METALLIC_ROUGHNESS && m.kind == BSDF_METALLIC_ROUGHNESS);
+        || (HAS_PLASTIC && m.kind == BSDF_PLASTIC) || (HAS_METALLIC_ROUGHNESS && m.kind == BSDF_METALLIC_ROUGHNESS)
+        || (HAS_ROUGH_DIELECTRIC && m.kind == BSDF_ROUGH_DIELECTRIC);
 }
 
+// The share of a metallic-roughness material that is rough dielectric (transmitting), 0 when
+// the scene has no transmission.
+fn transmitting_share(m: Material) -> f32 {
+    return select(0.0, (1.0 - m.metallic) * m.transmission, HAS_ROUGH_DIELECTRIC);
+}
+
+// Whether the BSDF has a non-delta transmission lobe, so connections may cross the surface.
+fn bsdf_transmits(m: Material) -> bool {
+    return HAS_ROUGH_DIELECTRIC && (m.kind == BSDF_ROUGH_DIELECTRIC
+        || (m.kind == BSDF_METALLIC_ROUGHNESS && m.transmission > 0.0));
+}
+
+// A one-sided reflector is black from behind; a transmitting surface works from both sides.
 fn bsdf_reflects_here(m: Material, front: bool) -> bool {
-    return front || m.double_sided != 0u;
+    return front || m.double_sided != 0u || bsdf_transmits(m);
 }
 
 // Plastic: the probability of sampling the coat rather than the base.
 fn plastic_coat_probability(m: Material, cos_o: f32) -> f32 {
-    let fo = schlick_fresnel1(m.coat_f0, cos_o);
-    let base = (1.0 - fo) * (m.base_color.x + m.base_color.y + m.base_color.z) / 3.0;
+    let f = coat_fresnel(m, cos_o);
+    let fo = (f.x + f.y + f.z) / 3.0;
+    let base = dot(1.0 - f, m.base_color.rgb) / 3.0;
     if fo + base <= 0.0 {
         return 0.5;
     }
@@ -75,15 +92,20 @@ fn plastic_is_smooth(m: Material) -> bool {
 }
 
 fn plastic_diffuse(m: Material, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
-    let fo = schlick_fresnel1(m.coat_f0, wo.z);
-    let fi = schlick_fresnel1(m.coat_f0, wi.z);
-    return m.base_color.rgb * (INV_PI * (1.0 - fo) * (1.0 - fi));
+    let fo = coat_fresnel(m, wo.z);
+    let fi = coat_fresnel(m, wi.z);
+    return m.base_color.rgb * INV_PI * (1.0 - fo) * (1.0 - fi);
+}
+
+// D·G / (4 cos cos) of GGX reflection, without the Fresnel factor.
+fn ggx_reflection_dg(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    let h = normalize(wo + wi);
+    return ggx_d(h, alpha) * ggx_g2(wo, wi, alpha) / (4.0 * wo.z * wi.z);
 }
 
 fn ggx_reflection(f0: vec3<f32>, alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let h = normalize(wo + wi);
-    let f = schlick_fresnel(f0, dot(wo, h));
-    return f * (ggx_d(h, alpha) * ggx_g2(wo, wi, alpha) / (4.0 * wo.z * wi.z));
+    return schlick_fresnel(f0, dot(wo, h)) * ggx_reflection_dg(alpha, wo, wi);
 }
 
 fn ggx_reflection_pdf(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
@@ -100,6 +122,12 @@ fn ggx_reflection_pdf(alpha: f32, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
 // F0 = base colour. Both share one GGX lobe shape, so f = (1 − m)·diffuse + D·G/(4 cos cos)
 // · ((1 − m)·F(coat) + m·F(base)). The glossy lobe is sampled with probability
 // metallic_roughness_glossy_probability, the diffuse one otherwise.
+// With KHR_materials_transmission, a share tr of the dielectric is the rough dielectric
+// (bsdf_transmission.wgsl) instead: f = (1 − m)·tr·f_rough_dielectric + the above with the
+// coat and diffuse scaled by (1 − tr). That is glTF's mix(diffuse, btdf, tr) under the
+// Fresnel layer, with the transmitting share's own exact Fresnel (which handles total
+// internal reflection) in place of the coat's Schlick one. It is sampled with probability
+// (1 − m)·tr, the opaque lobes otherwise.
 fn metallic_roughness_glossy_probability(m: Material, cos_o: f32) -> f32 {
     return m.metallic + (1.0 - m.metallic) * plastic_coat_probability(m, cos_o);
 }
@@ -107,16 +135,27 @@ fn metallic_roughness_glossy_probability(m: Material, cos_o: f32) -> f32 {
 fn metallic_roughness_eval(m: Material, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let h = normalize(wo + wi);
     let cos_h = dot(wo, h);
-    let fresnel = (1.0 - m.metallic) * vec3<f32>(schlick_fresnel1(m.coat_f0, cos_h))
-        + m.metallic * schlick_fresnel(m.base_color.rgb, cos_h);
+    let dielectric = (1.0 - m.metallic) - transmitting_share(m);
+    let fresnel = dielectric * coat_fresnel(m, cos_h) + m.metallic * schlick_fresnel(m.base_color.rgb, cos_h);
     let dg = ggx_d(h, m.alpha) * ggx_g2(wo, wi, m.alpha) / (4.0 * wo.z * wi.z);
-    return (1.0 - m.metallic) * plastic_diffuse(m, wo, wi) + fresnel * dg;
+    return dielectric * plastic_diffuse(m, wo, wi) + fresnel * dg;
 }
 
-// f(wo, wi)·|cosθi| of the non-delta lobes.
-fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3<f32> {
-    if !bsdf_reflects_here(m, front) || wo.z <= 0.0 || wi.z <= 0.0 {
+// f(wo, wi)·|cosθi| of the non-delta lobes, wo.z > 0; wi.z < 0 is transmission. `mode`
+// (MODE_RADIANCE or MODE_IMPORTANCE) matters only where refraction scales radiance.
+fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool, mode: u32) -> vec3<f32> {
+    if wo.z <= 0.0 || wi.z == 0.0 {
         return vec3<f32>(0.0);
+    }
+    var f = vec3<f32>(0.0);
+    if bsdf_transmits(m) {
+        if m.kind == BSDF_ROUGH_DIELECTRIC {
+            return rough_dielectric_eval_cos(m, wo, wi, front, mode);
+        }
+        f = transmitting_share(m) * rough_dielectric_eval_cos(m, wo, wi, front, mode);
+    }
+    if !bsdf_reflects_here(m, front) || wi.z < 0.0 {
+        return f;
     }
     switch m.kind {
         case BSDF_LAMBERT: {
@@ -133,14 +172,14 @@ fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3
             if HAS_PLASTIC {
                 var f = plastic_diffuse(m, wo, wi);
                 if !plastic_is_smooth(m) {
-                    f += ggx_reflection(vec3<f32>(m.coat_f0), m.alpha, wo, wi);
+                    f += coat_fresnel(m, dot(wo, normalize(wo + wi))) * ggx_reflection_dg(m.alpha, wo, wi);
                 }
                 return f * wi.z;
             }
         }
         case BSDF_METALLIC_ROUGHNESS: {
             if HAS_METALLIC_ROUGHNESS {
-                return metallic_roughness_eval(m, wo, wi) * wi.z;
+                return f + metallic_roughness_eval(m, wo, wi) * wi.z;
             }
         }
         default: {}
@@ -148,10 +187,32 @@ fn bsdf_eval_cos(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> vec3
     return vec3<f32>(0.0);
 }
 
-// Solid-angle pdf of sampling wi from wo with bsdf_sample, non-delta lobes only.
-fn bsdf_pdf(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> f32 {
-    if !bsdf_reflects_here(m, front) || wo.z <= 0.0 || wi.z <= 0.0 {
+// Solid-angle pdf of sampling wi from wo with bsdf_sample, non-delta lobes only. wo may lie
+// below the frame (wo.z < 0) when a reverse pdf is asked across a transmitting surface: the
+// pdf is then the one sampled from the other side.
+fn bsdf_pdf(m: Material, wo_in: vec3<f32>, wi_in: vec3<f32>, front_in: bool) -> f32 {
+    var wo = wo_in;
+    var wi = wi_in;
+    var front = front_in;
+    if wo.z < 0.0 {
+        wo = flip_z(wo);
+        wi = flip_z(wi);
+        front = !front;
+    }
+    if wo.z <= 0.0 || wi.z == 0.0 {
         return 0.0;
+    }
+    var q = 0.0;
+    var pdf_t = 0.0;
+    if bsdf_transmits(m) {
+        if m.kind == BSDF_ROUGH_DIELECTRIC {
+            return rough_dielectric_pdf(m, wo, wi, front);
+        }
+        q = transmitting_share(m);
+        pdf_t = q * rough_dielectric_pdf(m, wo, wi, front);
+    }
+    if !bsdf_reflects_here(m, front) || wi.z < 0.0 {
+        return pdf_t;
     }
     switch m.kind {
         case BSDF_LAMBERT: {
@@ -177,7 +238,8 @@ fn bsdf_pdf(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> f32 {
         case BSDF_METALLIC_ROUGHNESS: {
             if HAS_METALLIC_ROUGHNESS {
                 let p_glossy = metallic_roughness_glossy_probability(m, wo.z);
-                return (1.0 - p_glossy) * cosine_hemisphere_pdf(wi) + p_glossy * ggx_reflection_pdf(m.alpha, wo, wi);
+                let opaque = (1.0 - p_glossy) * cosine_hemisphere_pdf(wi) + p_glossy * ggx_reflection_pdf(m.alpha, wo, wi);
+                return pdf_t + (1.0 - q) * opaque;
             }
         }
         default: {}
@@ -185,15 +247,27 @@ fn bsdf_pdf(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> f32 {
     return 0.0;
 }
 
-fn finish_smooth_sample(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool) -> BsdfSample {
-    if wi.z <= 0.0 {
-        return bsdf_sample_none();
-    }
+// A sampled non-delta direction with its weight eval / pdf over all lobes; eta as BsdfSample's.
+fn finish_sample(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool, mode: u32, eta: f32) -> BsdfSample {
     let pdf = bsdf_pdf(m, wo, wi, front);
     if pdf <= 0.0 {
         return bsdf_sample_none();
     }
-    return BsdfSample(wi, bsdf_eval_cos(m, wo, wi, front) / pdf, pdf, 1.0, true);
+    return BsdfSample(wi, bsdf_eval_cos(m, wo, wi, front, mode) / pdf, pdf, eta, true);
+}
+
+fn finish_smooth_sample(m: Material, wo: vec3<f32>, wi: vec3<f32>, front: bool, mode: u32) -> BsdfSample {
+    if wi.z <= 0.0 {
+        return bsdf_sample_none();
+    }
+    return finish_sample(m, wo, wi, front, mode, 1.0);
+}
+
+fn finish_direction_sample(m: Material, wo: vec3<f32>, d: vec4<f32>, front: bool, mode: u32) -> BsdfSample {
+    if d.w == 0.0 {
+        return bsdf_sample_none();
+    }
+    return finish_sample(m, wo, d.xyz, front, mode, d.w);
 }
 
 fn sample_smooth_dielectric(m: Material, wo: vec3<f32>, front: bool, u: f32, mode: u32) -> BsdfSample {
@@ -237,6 +311,11 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
                 return sample_thin_dielectric(m, wo, u.z);
             }
         }
+        case BSDF_ROUGH_DIELECTRIC: {
+            if HAS_ROUGH_DIELECTRIC {
+                return finish_direction_sample(m, wo, rough_dielectric_sample_direction(m, wo, front, u), front, mode);
+            }
+        }
         default: {}
     }
     if !bsdf_reflects_here(m, front) {
@@ -245,7 +324,7 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
     switch m.kind {
         case BSDF_LAMBERT: {
             if HAS_LAMBERT {
-                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front, mode);
             }
         }
         case BSDF_SMOOTH_CONDUCTOR: {
@@ -257,7 +336,7 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
             if HAS_ROUGH_CONDUCTOR {
                 let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
                 let wi = 2.0 * dot(wo, h) * h - wo;
-                return finish_smooth_sample(m, wo, wi, front);
+                return finish_smooth_sample(m, wo, wi, front, mode);
             }
         }
         case BSDF_PLASTIC: {
@@ -265,22 +344,29 @@ fn bsdf_sample(m: Material, wo: vec3<f32>, front: bool, u: vec3<f32>, mode: u32)
                 let p_coat = plastic_coat_probability(m, wo.z);
                 if u.z < p_coat {
                     if plastic_is_smooth(m) {
-                        let fo = schlick_fresnel1(m.coat_f0, wo.z);
-                        return BsdfSample(reflect_local(wo), vec3<f32>(fo / p_coat), 0.0, 1.0, true);
+                        let fo = coat_fresnel(m, wo.z);
+                        return BsdfSample(reflect_local(wo), fo / p_coat, 0.0, 1.0, true);
                     }
                     let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
-                    return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
+                    return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front, mode);
                 }
-                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front, mode);
             }
         }
         case BSDF_METALLIC_ROUGHNESS: {
             if HAS_METALLIC_ROUGHNESS {
-                if u.z < metallic_roughness_glossy_probability(m, wo.z) {
-                    let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
-                    return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front);
+                // The transmitting share first (probability q), then the opaque lobes.
+                let q = transmitting_share(m);
+                if q > 0.0 && u.z < q {
+                    let d = rough_dielectric_sample_direction(m, wo, front, vec3<f32>(u.xy, u.z / q));
+                    return finish_direction_sample(m, wo, d, front, mode);
                 }
-                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front);
+                let uz = select((u.z - q) / (1.0 - q), 0.0, q >= 1.0);
+                if uz < metallic_roughness_glossy_probability(m, wo.z) {
+                    let h = ggx_sample_visible_normal(wo, m.alpha, u.xy);
+                    return finish_smooth_sample(m, wo, 2.0 * dot(wo, h) * h - wo, front, mode);
+                }
+                return finish_smooth_sample(m, wo, square_to_cosine_hemisphere(u.xy), front, mode);
             }
         }
         default: {}

@@ -15,6 +15,7 @@ const BSDF_SMOOTH_DIELECTRIC: u32 = 3u;
 const BSDF_THIN_DIELECTRIC: u32 = 4u;
 const BSDF_PLASTIC: u32 = 5u;
 const BSDF_METALLIC_ROUGHNESS: u32 = 6u;
+const BSDF_ROUGH_DIELECTRIC: u32 = 7u;
 
 // The scene's features (src/render/features.rs): pipeline-overridable, so a kernel built
 // for a scene without, say, glass keeps no glass code once the driver folds the constants.
@@ -27,9 +28,16 @@ override HAS_SMOOTH_DIELECTRIC: bool = true;
 override HAS_THIN_DIELECTRIC: bool = true;
 override HAS_PLASTIC: bool = true;
 override HAS_METALLIC_ROUGHNESS: bool = true;
+// Rough transmission (Walter et al. 2007): the rough-dielectric kind, and the transmitting
+// share of metallic-roughness materials.
+override HAS_ROUGH_DIELECTRIC: bool = true;
 // Texture lookups (any material texture or vertex colour) and normal maps (textures.wgsl).
 override HAS_TEXTURES: bool = true;
 override HAS_NORMAL_MAPS: bool = true;
+// KHR_materials_specular's textures (textures.wgsl). On lavapipe a texture lookup that no
+// lane takes still costs much of its price, so each optional slot is compiled in only for
+// scenes that use it; the transmission texture goes with HAS_ROUGH_DIELECTRIC.
+override HAS_SPECULAR_TEXTURES: bool = true;
 // Alpha coverage tests in traversal (some material is alphaMode MASK or BLEND).
 override HAS_ALPHA: bool = true;
 override HAS_AREA_LIGHTS: bool = true;
@@ -51,17 +59,45 @@ const LIGHT_BACKGROUND: u32 = 4u;
 const MODE_RADIANCE: u32 = 0u;
 const MODE_IMPORTANCE: u32 = 1u;
 
+// A material as the BSDFs read it, unpacked from its 64-byte storage form
+// (`PackedMaterial`, `load_material`).
 struct Material {
     base_color: vec4<f32>,   // rgb; a = coverage (alpha factor × texture × vertex colour)
     emission: vec4<f32>,     // rgb radiance; a = normal map scale
+    // Plastic, metallic-roughness: the dielectric coat's Schlick Fresnel, F0 in rgb (from the
+    // IOR and KHR_materials_specular's colour and factor) and F90 in a (the specular factor).
+    coat: vec4<f32>,
     alpha: f32,              // GGX alpha = roughness²
     ior: f32,
-    coat_f0: f32,            // plastic, metallic-roughness: F0 of the dielectric coat
+    metallic: f32,           // metallic-roughness: the metal's share
+    transmission: f32,       // metallic-roughness: the dielectric's transmitting share
     kind: u32,
     double_sided: u32,
-    metallic: f32,           // metallic-roughness: the metal's share
+    thin_walled: u32,        // transmission without KHR_materials_volume: no bending
     alpha_mode: u32,         // ALPHA_* (coverage test in traversal)
     alpha_cutoff: f32,
+}
+
+// The storage form of a Material (src/gpu/layout.rs GpuMaterial), 64 bytes: the coat as four
+// 16-bit unorms (its values lie in [0, 1]; half floats would need a shader capability that not
+// every device has) and the small enums in one word. A wider struct (80 bytes) measured 5–10% slower in
+// BPT on the Cornell box, which reads materials at every connection.
+struct PackedMaterial {
+    base_color: vec4<f32>,
+    emission: vec4<f32>,
+    alpha: f32,
+    ior: f32,
+    coat: vec2<u32>,         // pack2x16unorm (F0.r, F0.g), (F0.b, F90)
+    flags: u32,              // bits 0–7 kind, 8 double-sided, 9–10 alpha mode, 11 thin-walled
+    metallic: f32,
+    transmission: f32,
+    alpha_cutoff: f32,
+}
+
+fn unpack_material(p: PackedMaterial) -> Material {
+    let c = vec4<f32>(unpack2x16unorm(p.coat.x), unpack2x16unorm(p.coat.y));
+    return Material(p.base_color, p.emission, c, p.alpha, p.ior, p.metallic, p.transmission,
+        p.flags & 0xffu, (p.flags >> 8u) & 1u, (p.flags >> 11u) & 1u, (p.flags >> 9u) & 3u, p.alpha_cutoff);
 }
 
 const ALPHA_OPAQUE: u32 = 0u;

@@ -30,13 +30,12 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
         return EmitterHit(beta * background_radiance(dir), w);
     }
     let material = triangle_material(tri);
-    let m = materials[material];
-    if max3(m.emission.rgb) <= 0.0 {
+    if max3(materials[material].emission.rgb) <= 0.0 {
         return EmitterHit(vec3<f32>(0.0), 0.0);
     }
     let ng = oct_decode(v.normals.y);
     let cos_l = dot(v.wo.xyz, ng);
-    if cos_l <= 0.0 && m.double_sided == 0u {
+    if cos_l <= 0.0 && !material_double_sided(material) {
         return EmitterHit(vec3<f32>(0.0), 0.0);
     }
     let light = bitcast<u32>(tri_geometry[3u * tri + 1u].w);
@@ -60,18 +59,18 @@ fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pi
     if ls.pdf <= 0.0 || max3(ls.li) <= 0.0 {
         return vec3<f32>(0.0);
     }
-    // Reflection only: the light must be on wo's geometric side.
+    // On wo's geometric side, or across the surface for a transmitting BSDF.
     let cos_g = dot(ls.wi, b.ng) * b.side;
-    if cos_g <= 0.0 {
+    let wi_l = to_local(b.frame, ls.wi);
+    if !connectable_direction(b, cos_g, wi_l.z) {
         return vec3<f32>(0.0);
     }
     let wo_l = to_local(b.frame, b.wo);
-    let wi_l = to_local(b.frame, ls.wi);
-    let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front);
+    let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front, MODE_RADIANCE);
     if max3(f) <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let org = offset_ray_origin(b.p, b.side * b.ng);
+    let org = offset_ray_origin(b.p, connection_offset_normal(b, cos_g));
     var occluded: bool;
     if ls.dist >= F32_MAX {
         occluded = trace_occluded(org, ls.wi, F32_MAX);
@@ -88,7 +87,7 @@ fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pi
     if !ls.is_delta {
         bsdf_pdf_w = bsdf_pdf(b.m, wo_l, wi_l, b.front);
     }
-    let w = mis_weight_light_sample(vertex_mis_state(v), bsdf_pdf_w, ls.pdf, ls.emission_pdf_ratio * cos_g,
+    let w = mis_weight_light_sample(vertex_mis_state(v), bsdf_pdf_w, ls.pdf, ls.emission_pdf_ratio * abs(cos_g),
         bsdf_pdf(b.m, wi_l, wo_l, b.front), params.algorithm == ALGORITHM_BPT, params.mis_heuristic);
     let unweighted = v.throughput.rgb * f * ls.li / ls.pdf;
     record_strategy(pixel, 1u, t, unweighted * w, unweighted);
@@ -108,21 +107,21 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     let dir = d / dist;            // eye vertex → light vertex
     let cos_e = dot(dir, e.ng) * e.side;
     let cos_l = -dot(dir, l.ng) * l.side;
-    if cos_e <= 0.0 || cos_l <= 0.0 {
+    let e_wi = to_local(e.frame, dir);
+    let l_wi = to_local(l.frame, -dir);
+    if !connectable_direction(e, cos_e, e_wi.z) || !connectable_direction(l, cos_l, l_wi.z) {
         return vec3<f32>(0.0);
     }
     let e_wo = to_local(e.frame, e.wo);
-    let e_wi = to_local(e.frame, dir);
-    let f_e = bsdf_eval_cos(e.m, e_wo, e_wi, e.front);
+    let f_e = bsdf_eval_cos(e.m, e_wo, e_wi, e.front, MODE_RADIANCE);
     let l_wo = to_local(l.frame, l.wo);
-    let l_wi = to_local(l.frame, -dir);
-    let f_l = bsdf_eval_cos(l.m, l_wo, l_wi, l.front) * shading_normal_correction(l.wo, -dir, l.ns, l.ng);
+    let f_l = bsdf_eval_cos(l.m, l_wo, l_wi, l.front, MODE_IMPORTANCE) * shading_normal_correction(l.wo, -dir, l.ns, l.ng);
     let unweighted = v.throughput.rgb * f_e * lv.throughput.rgb * f_l / dist2;
     if max3(unweighted) <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let org = offset_ray_origin(e.p, e.side * e.ng);
-    let target_p = offset_ray_origin(l.p, l.side * l.ng);
+    let org = offset_ray_origin(e.p, connection_offset_normal(e, cos_e));
+    let target_p = offset_ray_origin(l.p, connection_offset_normal(l, cos_l));
     let seg = target_p - org;
     let seg_len = length(seg);
     shadow_rays += 1u;
@@ -130,8 +129,8 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
         return vec3<f32>(0.0);
     }
     let h = params.mis_heuristic;
-    let eye_pdf_a = bsdf_pdf(e.m, e_wo, e_wi, e.front) * cos_l / dist2;
-    let light_pdf_a = bsdf_pdf(l.m, l_wo, l_wi, l.front) * cos_e / dist2;
+    let eye_pdf_a = bsdf_pdf(e.m, e_wo, e_wi, e.front) * abs(cos_l) / dist2;
+    let light_pdf_a = bsdf_pdf(l.m, l_wo, l_wi, l.front) * abs(cos_e) / dist2;
     let w = mis_weight_connection(vertex_mis_state(v), vertex_mis_state(lv), eye_pdf_a,
         bsdf_pdf(e.m, e_wi, e_wo, e.front), light_pdf_a, bsdf_pdf(l.m, l_wi, l_wo, l.front), h);
     record_strategy(pixel, s, t, unweighted * w, unweighted);

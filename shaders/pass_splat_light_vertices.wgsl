@@ -25,7 +25,6 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     let ng = oct_decode(lv.normals.y);
     let tri = bitcast<u32>(lv.position.w);
     let material = triangle_material(tri);
-    let m = materials[material];
     let to_cam = cam.dir_to_camera;
     var unweighted: vec3<f32>;
     var w = 1.0;
@@ -36,7 +35,7 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     var side = 1.0;
     if (lv.normals.w & VERTEX_EMITTER) != 0u {
         // s = 1: Le towards the camera, over the area pdf of the emitter point.
-        if cos_cam <= 0.0 && m.double_sided == 0u {
+        if cos_cam <= 0.0 && !material_double_sided(material) {
             return;
         }
         side = select(-1.0, 1.0, cos_cam > 0.0);
@@ -47,13 +46,13 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         }
     } else {
         let b = vertex_bsdf(lv);
-        if cos_cam * b.side <= 0.0 {
+        let wi_l = to_local(b.frame, to_cam);
+        if !connectable_direction(b, cos_cam * b.side, wi_l.z) {
             return;
         }
-        side = b.side;
+        side = select(-1.0, 1.0, cos_cam > 0.0);
         let wo_l = to_local(b.frame, b.wo);
-        let wi_l = to_local(b.frame, to_cam);
-        let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front) * shading_normal_correction(b.wo, to_cam, b.ns, b.ng);
+        let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front, MODE_IMPORTANCE) * shading_normal_correction(b.wo, to_cam, b.ns, b.ng);
         // W_e·G / cos at the vertex = camera_pdf_w / d² (the cosine is inside f).
         unweighted = lv.throughput.rgb * f * (cam.pdf_w / (cam.dist * cam.dist * n_light));
         if params.algorithm == ALGORITHM_BPT {

@@ -35,3 +35,19 @@ fn vertex_bsdf(v: PathVertex) -> VertexBsdf {
     let side = select(-1.0, 1.0, front);
     return VertexBsdf(vertex_material(v), v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns));
 }
+
+// Whether a connection may leave vertex b in a direction with geometric cosine cos_g (against
+// side·ng, so > 0 on wo's side) and shading-frame cosine cos_s: on wo's side for reflection,
+// across the surface for a transmitting BSDF, and never where the two normals disagree (a
+// shading normal that bends a direction across the surface would leak light), as scatter.wgsl.
+fn connectable_direction(b: VertexBsdf, cos_g: f32, cos_s: f32) -> bool {
+    if cos_g > 0.0 {
+        return cos_s > 0.0;
+    }
+    return cos_g < 0.0 && cos_s < 0.0 && bsdf_transmits(b.m);
+}
+
+// The ray offset direction at b for a connection leaving with geometric cosine cos_g.
+fn connection_offset_normal(b: VertexBsdf, cos_g: f32) -> vec3<f32> {
+    return select(-b.side, b.side, cos_g > 0.0) * b.ng;
+}

@@ -10,13 +10,16 @@
 // HAS_NORMAL_MAPS) is false, so scenes without textures compile none of this.
 
 const MATERIAL_TABLES: u32 = 4u;           // first word of the per-material slots
-const MATERIAL_TEXTURE_WORDS: u32 = 32u;   // 4 slots × 8 words, per material
+const MATERIAL_TEXTURE_WORDS: u32 = 56u;   // 7 slots × 8 words, per material
 const TEXTURE_WORDS: u32 = 4u;             // per texture header
 const ATTRIBUTE_VEC4S: u32 = 5u;           // tri_attributes per triangle
 const SLOT_BASE_COLOR: u32 = 0u;
 const SLOT_METALLIC_ROUGHNESS: u32 = 1u;
 const SLOT_NORMAL: u32 = 2u;
 const SLOT_EMISSIVE: u32 = 3u;
+const SLOT_SPECULAR: u32 = 4u;
+const SLOT_SPECULAR_COLOR: u32 = 5u;
+const SLOT_TRANSMISSION: u32 = 6u;
 const WRAP_REPEAT: u32 = 0u;
 const WRAP_CLAMP: u32 = 1u;
 const WRAP_MIRRORED: u32 = 2u;
@@ -137,13 +140,14 @@ fn material_texture(material: u32, slot: u32, tri: u32, b: vec2<f32>, srgb: bool
 // GGX alpha from a (textured) perceptual roughness, with the floor each kind keeps.
 fn material_alpha(kind: u32, roughness: f32) -> f32 {
     let a = roughness * roughness;
-    return select(a, max(a, 1e-3), kind == BSDF_ROUGH_CONDUCTOR || kind == BSDF_METALLIC_ROUGHNESS);
+    return select(a, max(a, 1e-3), kind == BSDF_ROUGH_CONDUCTOR || kind == BSDF_METALLIC_ROUGHNESS
+        || kind == BSDF_ROUGH_DIELECTRIC);
 }
 
 // Material `index` as it is at barycentrics b of triangle `tri`, for its BSDF. Emission is
 // left at the factor: it is looked up where it is used (emission_at), not at every vertex.
 fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
-    var m = materials[index];
+    var m = load_material(index);
     if !HAS_TEXTURES {
         return m;
     }
@@ -154,6 +158,17 @@ fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
         // The factor's roughness is sqrt(alpha); the texture's G scales it, B scales metallic.
         m.alpha = material_alpha(m.kind, sqrt(m.alpha) * mr.g);
         m.metallic *= mr.b;
+    }
+    if HAS_SPECULAR_TEXTURES && (has_texture(index, SLOT_SPECULAR) || has_texture(index, SLOT_SPECULAR_COLOR)) {
+        // KHR_materials_specular: F0 = min(F0 · colour texture, F90) · A, F90 = factor · A
+        // (the factor's min(·, 1) is taken before the colour texture, see texture_buffers.rs).
+        let a = material_texture(index, SLOT_SPECULAR, tri, b, false).a;
+        let colour = material_texture(index, SLOT_SPECULAR_COLOR, tri, b, true).rgb;
+        m.coat = vec4<f32>(min(m.coat.rgb * colour, vec3<f32>(m.coat.a)) * a, m.coat.a * a);
+    }
+    if HAS_ROUGH_DIELECTRIC && has_texture(index, SLOT_TRANSMISSION) {
+        // KHR_materials_transmission: R scales transmissionFactor.
+        m.transmission *= material_texture(index, SLOT_TRANSMISSION, tri, b, false).r;
     }
     return m;
 }
@@ -171,13 +186,13 @@ fn base_alpha(index: u32, tri: u32, b: vec2<f32>) -> f32 {
 // The share of the surface that is there (glTF alphaMode): 1 when opaque, 0 or 1 for MASK
 // (alpha ≥ alphaCutoff), alpha for BLEND.
 fn coverage(index: u32, tri: u32, b: vec2<f32>) -> f32 {
-    let m = materials[index];
-    if !HAS_ALPHA || m.alpha_mode == ALPHA_OPAQUE {
+    let mode = material_alpha_mode(index);
+    if !HAS_ALPHA || mode == ALPHA_OPAQUE {
         return 1.0;
     }
     let a = base_alpha(index, tri, b);
-    if m.alpha_mode == ALPHA_MASK {
-        return select(0.0, 1.0, a >= m.alpha_cutoff);
+    if mode == ALPHA_MASK {
+        return select(0.0, 1.0, a >= materials[index].alpha_cutoff);
     }
     return clamp(a, 0.0, 1.0);
 }
@@ -189,7 +204,7 @@ fn coverage(index: u32, tri: u32, b: vec2<f32>) -> f32 {
 // LT and BPT see the same surfaces.
 fn alpha_passes(tri: u32, b: vec2<f32>, org: vec3<f32>, dir: vec3<f32>) -> bool {
     let index = triangle_material(tri);
-    let mode = materials[index].alpha_mode;
+    let mode = material_alpha_mode(index);
     if mode == ALPHA_OPAQUE {
         return false;
     }

@@ -13,11 +13,13 @@ pub struct GpuMaterial {
     pub emission: [f32; 4],
     pub alpha: f32,
     pub ior: f32,
-    pub coat_f0: f32,
-    pub kind: u32,
-    pub double_sided: u32,
+    /// The coat's Schlick F0 (rgb) and F90 as four 16-bit unorms: (r, g), (b, F90), low half
+    /// first (WGSL pack2x16unorm).
+    pub coat: [u32; 2],
+    /// Bits 0–7 kind, 8 double-sided, 9–10 alpha mode, 11 thin-walled.
+    pub flags: u32,
     pub metallic: f32,
-    pub alpha_mode: u32,
+    pub transmission: f32,
     pub alpha_cutoff: f32,
 }
 
@@ -132,18 +134,17 @@ mod tests {
             true,
         );
         check(
-            "Material",
+            "PackedMaterial",
             &src,
             &[
                 ("base_color", offset_of!(GpuMaterial, base_color)),
                 ("emission", offset_of!(GpuMaterial, emission)),
                 ("alpha", offset_of!(GpuMaterial, alpha)),
                 ("ior", offset_of!(GpuMaterial, ior)),
-                ("coat_f0", offset_of!(GpuMaterial, coat_f0)),
-                ("kind", offset_of!(GpuMaterial, kind)),
-                ("double_sided", offset_of!(GpuMaterial, double_sided)),
+                ("coat", offset_of!(GpuMaterial, coat)),
+                ("flags", offset_of!(GpuMaterial, flags)),
                 ("metallic", offset_of!(GpuMaterial, metallic)),
-                ("alpha_mode", offset_of!(GpuMaterial, alpha_mode)),
+                ("transmission", offset_of!(GpuMaterial, transmission)),
                 ("alpha_cutoff", offset_of!(GpuMaterial, alpha_cutoff)),
             ],
             size_of::<GpuMaterial>(),

@@ -38,14 +38,25 @@ pub fn bsdf_code(kind: BsdfKind) -> u32 {
         BsdfKind::ThinDielectric => 4,
         BsdfKind::Plastic => 5,
         BsdfKind::MetallicRoughness => 6,
+        BsdfKind::RoughDielectric => 7,
     }
 }
 
+/// Two values in [0, 1] as WGSL's pack2x16unorm packs them: `a` in the low half.
+pub fn pack_unorm16(a: f32, b: f32) -> u32 {
+    let h = |x: f32| (x.clamp(0.0, 1.0) * 65535.0).round() as u32;
+    h(a) | (h(b) << 16)
+}
+
 pub fn gpu_material(m: &crate::scene::Material) -> GpuMaterial {
-    let f0 = ((m.ior - 1.0) / (m.ior + 1.0)).powi(2) * m.specular;
+    // KHR_materials_specular: F0 = min(F0(ior) · specularColor, 1) · specular, F90 = specular.
+    let f0_ior = ((m.ior - 1.0) / (m.ior + 1.0)).powi(2);
+    let f0 = ((f0_ior * m.specular_color).min(glam::Vec3::ONE) * m.specular)
+        .clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
+    let f90 = m.specular.clamp(0.0, 1.0);
     let glossy_floor = matches!(
         m.kind,
-        BsdfKind::RoughConductor | BsdfKind::MetallicRoughness
+        BsdfKind::RoughConductor | BsdfKind::MetallicRoughness | BsdfKind::RoughDielectric
     );
     let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
         AlphaMode::Opaque => (0, 0.0),
@@ -58,11 +69,16 @@ pub fn gpu_material(m: &crate::scene::Material) -> GpuMaterial {
         emission: m.emission.extend(normal_scale).to_array(),
         alpha: (m.roughness * m.roughness).max(if glossy_floor { 1e-3 } else { 0.0 }),
         ior: m.ior,
-        coat_f0: f0.clamp(0.0, 1.0),
-        kind: bsdf_code(m.kind),
-        double_sided: m.double_sided as u32,
+        coat: [pack_unorm16(f0.x, f0.y), pack_unorm16(f0.z, f90)],
+        flags: bsdf_code(m.kind)
+            | (m.double_sided as u32) << 8
+            | alpha_mode << 9
+            | (m.thin_walled as u32) << 11,
         metallic: m.metallic,
-        alpha_mode,
+        transmission: match m.kind {
+            BsdfKind::MetallicRoughness => m.transmission.clamp(0.0, 1.0),
+            _ => 0.0,
+        },
         alpha_cutoff,
     }
 }

@@ -1,6 +1,6 @@
 //! Shader assembly: each pass is one entry-point file plus the modules it needs, concatenated
 //! in dependency order, with the splat module chosen at pipeline creation. The pure modules
-//! (common, rng, sampling, intersect, bsdf, mis, scatter) have no bindings, so the shader unit tests
+//! (common, rng, sampling, intersect, bsdf, bsdf_transmission, mis, scatter) have no bindings, so the shader unit tests
 //! link them on their own.
 
 /// The WGSL modules, embedded at compile time.
@@ -10,6 +10,7 @@ pub mod modules {
     pub const SAMPLING: &str = include_str!("../../shaders/sampling.wgsl");
     pub const INTERSECT: &str = include_str!("../../shaders/intersect.wgsl");
     pub const BSDF: &str = include_str!("../../shaders/bsdf.wgsl");
+    pub const BSDF_TRANSMISSION: &str = include_str!("../../shaders/bsdf_transmission.wgsl");
     pub const MIS: &str = include_str!("../../shaders/mis.wgsl");
     pub const SCATTER: &str = include_str!("../../shaders/scatter.wgsl");
     pub const BINDINGS: &str = include_str!("../../shaders/bindings.wgsl");
@@ -113,6 +114,7 @@ impl Pass {
                 SAMPLING,
                 INTERSECT,
                 BSDF,
+                BSDF_TRANSMISSION,
                 MIS,
                 SCATTER,
                 BINDINGS,
@@ -128,6 +130,7 @@ impl Pass {
                 SAMPLING,
                 INTERSECT,
                 BSDF,
+                BSDF_TRANSMISSION,
                 MIS,
                 SCATTER,
                 BINDINGS,
@@ -142,6 +145,7 @@ impl Pass {
                 SAMPLING,
                 INTERSECT,
                 BSDF,
+                BSDF_TRANSMISSION,
                 MIS,
                 BINDINGS,
                 SCENE,
@@ -159,6 +163,7 @@ impl Pass {
                 SAMPLING,
                 INTERSECT,
                 BSDF,
+                BSDF_TRANSMISSION,
                 MIS,
                 BINDINGS,
                 SCENE,
@@ -198,7 +203,17 @@ pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool) -> String {
 
 /// The pure modules (no bindings), for shader unit tests.
 pub fn pure_modules() -> String {
-    [COMMON, RNG, SAMPLING, INTERSECT, BSDF, MIS, SCATTER].join("\n")
+    [
+        COMMON,
+        RNG,
+        SAMPLING,
+        INTERSECT,
+        BSDF,
+        BSDF_TRANSMISSION,
+        MIS,
+        SCATTER,
+    ]
+    .join("\n")
 }
 
 /// The pure modules plus the scene bindings and queries (BVH traversal, lights), for tests
@@ -210,6 +225,7 @@ pub fn scene_modules() -> String {
         SAMPLING,
         INTERSECT,
         BSDF,
+        BSDF_TRANSMISSION,
         MIS,
         BINDINGS,
         SCENE,

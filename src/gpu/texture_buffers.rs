@@ -10,9 +10,13 @@
 //!
 //! `texture_data`, one u32 per word:
 //! - words 0..4: [first texture header word, flags (bit 0: tri_attributes is real), 0, 0];
-//! - from word 4, per material, 32 words: 4 slots (base colour, metallic-roughness, normal,
-//!   emissive) of 8 words: [texture index or u32::MAX, texture coordinate set, the 2×3
-//!   KHR_texture_transform matrix row by row as f32 bits];
+//! - from word 4, per material, 56 words: 7 slots (base colour, metallic-roughness, normal,
+//!   emissive, specular, specular colour, transmission) of 8 words: [texture index or
+//!   u32::MAX, texture coordinate set, the 2×3 KHR_texture_transform matrix row by row as
+//!   f32 bits]. The specular colour texture multiplies F0 = min(F0(ior) · specularColor, 1) ·
+//!   specularFactor and is clamped to F90 again: the same as glTF's min(F0(ior) · colour ·
+//!   texture, 1) · factor wherever F0(ior) · colour ≤ 1, that is for any colour factor below
+//!   about 25;
 //! - per texture, 4 words: [first texel word, width, height, flags (bits 0–1 wrap S, 2–3
 //!   wrap T, bit 4 bilinear)];
 //! - the texels, RGBA8 (R in the low byte), row 0 at the top.
@@ -28,7 +32,7 @@ use crate::scene::textures::TextureRef;
 
 /// Words before the material slots (textures.wgsl MATERIAL_TABLES).
 pub const HEADER_WORDS: usize = 4;
-pub const MATERIAL_TEXTURE_WORDS: usize = 32;
+pub const MATERIAL_TEXTURE_WORDS: usize = 56;
 pub const TEXTURE_HEADER_WORDS: usize = 4;
 pub const ATTRIBUTE_VEC4S: usize = 5;
 
@@ -78,6 +82,9 @@ pub fn texture_data(scene: &Scene) -> Vec<u32> {
         out.extend(slot_words(t.metallic_roughness.as_ref()));
         out.extend(slot_words(t.normal.as_ref().map(|(r, _)| r)));
         out.extend(slot_words(t.emissive.as_ref()));
+        out.extend(slot_words(t.specular.as_ref()));
+        out.extend(slot_words(t.specular_color.as_ref()));
+        out.extend(slot_words(t.transmission.as_ref()));
     }
     let mut offset = texels_start;
     for t in &scene.textures {

@@ -7,7 +7,7 @@ use crate::scene::lights::{LightKind, LightSet};
 use crate::scene::{BsdfKind, PunctualLight, Scene};
 
 /// The override constants, in the order of the bits of `FeatureSet::bsdfs` and `::lights`.
-const BSDF_CONSTANTS: [(&str, BsdfKind); 7] = [
+const BSDF_CONSTANTS: [(&str, BsdfKind); 8] = [
     ("HAS_LAMBERT", BsdfKind::Lambert),
     ("HAS_SMOOTH_CONDUCTOR", BsdfKind::SmoothConductor),
     ("HAS_ROUGH_CONDUCTOR", BsdfKind::RoughConductor),
@@ -15,6 +15,7 @@ const BSDF_CONSTANTS: [(&str, BsdfKind); 7] = [
     ("HAS_THIN_DIELECTRIC", BsdfKind::ThinDielectric),
     ("HAS_PLASTIC", BsdfKind::Plastic),
     ("HAS_METALLIC_ROUGHNESS", BsdfKind::MetallicRoughness),
+    ("HAS_ROUGH_DIELECTRIC", BsdfKind::RoughDielectric),
 ];
 const LIGHT_CONSTANTS: [&str; 5] = [
     "HAS_AREA_LIGHTS",
@@ -26,8 +27,9 @@ const LIGHT_CONSTANTS: [&str; 5] = [
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FeatureSet {
-    /// Bit i: BSDF_CONSTANTS[i] occurs on some triangle.
-    pub bsdfs: u8,
+    /// Bit i: BSDF_CONSTANTS[i] occurs on some triangle. A metallic-roughness material
+    /// that transmits sets the rough dielectric's bit too: it uses that code.
+    pub bsdfs: u16,
     /// Bit i: LIGHT_CONSTANTS[i] is among the lights with positive power.
     pub lights: u8,
     /// Some surface reflects or transmits light (a non-black base colour, or a dielectric).
@@ -37,6 +39,8 @@ pub struct FeatureSet {
     pub textures: bool,
     /// Some material has a normal map (HAS_NORMAL_MAPS).
     pub normal_maps: bool,
+    /// Some material has a KHR_materials_specular texture (HAS_SPECULAR_TEXTURES).
+    pub specular_textures: bool,
     /// Some material is alphaMode MASK or BLEND (HAS_ALPHA: coverage tests in traversal).
     pub alpha: bool,
     /// The background is an environment map (`HAS_ENVIRONMENT_MAP`).
@@ -54,7 +58,7 @@ pub enum KernelFeatures {
     Full,
 }
 
-fn bsdf_bit(kind: BsdfKind) -> u8 {
+fn bsdf_bit(kind: BsdfKind) -> u16 {
     let i = BSDF_CONSTANTS
         .iter()
         .position(|(_, k)| *k == kind)
@@ -81,6 +85,7 @@ impl FeatureSet {
             scatters: true,
             textures: true,
             normal_maps: true,
+            specular_textures: true,
             alpha: true,
             environment: true,
         }
@@ -98,14 +103,26 @@ impl FeatureSet {
             .iter()
             .zip(&used)
             .filter(|(_, u)| **u)
-            .fold(0, |b, (m, _)| b | bsdf_bit(m.kind));
+            .fold(0, |b, (m, _)| {
+                let transmits = m.kind == BsdfKind::MetallicRoughness
+                    && (m.transmission > 0.0 || m.textures.transmission.is_some());
+                b | bsdf_bit(m.kind)
+                    | if transmits {
+                        bsdf_bit(BsdfKind::RoughDielectric)
+                    } else {
+                        0
+                    }
+            });
         let environment = scene.environment.is_some() && lights.background.is_some();
         let lights = lights.lights.iter().fold(0, |b, l| b | light_bit(&l.kind));
         let scatters = scene.materials.iter().zip(&used).any(|(m, u)| {
             *u && (m.base_color.max_element() > 0.0
                 || matches!(
                     m.kind,
-                    BsdfKind::SmoothDielectric | BsdfKind::ThinDielectric | BsdfKind::Plastic
+                    BsdfKind::SmoothDielectric
+                        | BsdfKind::ThinDielectric
+                        | BsdfKind::Plastic
+                        | BsdfKind::RoughDielectric
                 )
                 || m.textures.base_color.is_some())
         });
@@ -121,6 +138,9 @@ impl FeatureSet {
             .iter()
             .zip(&used)
             .any(|(m, u)| *u && m.textures.normal.is_some());
+        let specular_textures = scene.materials.iter().zip(&used).any(|(m, u)| {
+            *u && (m.textures.specular.is_some() || m.textures.specular_color.is_some())
+        });
         let alpha = scene
             .materials
             .iter()
@@ -132,6 +152,7 @@ impl FeatureSet {
             scatters,
             textures,
             normal_maps,
+            specular_textures,
             alpha,
             environment,
         }
@@ -168,6 +189,7 @@ impl FeatureSet {
             BsdfKind::RoughConductor,
             BsdfKind::Plastic,
             BsdfKind::MetallicRoughness,
+            BsdfKind::RoughDielectric,
         ]
         .iter()
         .any(|&k| self.has_bsdf(k));
@@ -197,6 +219,10 @@ impl FeatureSet {
         let surfaces = [
             ("HAS_TEXTURES", f64::from(u8::from(self.textures))),
             ("HAS_NORMAL_MAPS", f64::from(u8::from(self.normal_maps))),
+            (
+                "HAS_SPECULAR_TEXTURES",
+                f64::from(u8::from(self.specular_textures)),
+            ),
             ("HAS_ALPHA", f64::from(u8::from(self.alpha))),
             ("HAS_ENVIRONMENT_MAP", f64::from(u8::from(self.environment))),
         ];
@@ -261,7 +287,7 @@ mod tests {
             "lambert+smooth_conductor+smooth_dielectric / area_lights"
         );
         let c = f.constants();
-        assert_eq!(c.len(), 16);
+        assert_eq!(c.len(), 18);
         assert!(c.contains(&("HAS_TEXTURES", 0.0)) && c.contains(&("HAS_NORMAL_MAPS", 0.0)));
         assert!(c.contains(&("HAS_PLASTIC", 0.0)) && c.contains(&("HAS_LAMBERT", 1.0)));
         assert!(
@@ -272,6 +298,31 @@ mod tests {
         );
         assert!(f.scatters && f.splats_possible());
         assert_eq!(f.max_depth_needed(8), 8);
+    }
+
+    #[test]
+    fn transmitting_and_specular_textured_materials_compile_their_code_in() {
+        let mut scene = default_scene(&LoadOptions::default()).unwrap();
+        let lights = LightSet::build(&scene);
+        let f = FeatureSet::of(&scene, &lights);
+        assert!(!f.has_bsdf(BsdfKind::RoughDielectric) && !f.specular_textures);
+        // A metallic-roughness material that transmits uses the rough dielectric's code.
+        let white = scene.triangles[0].material as usize;
+        scene.materials[white].kind = BsdfKind::MetallicRoughness;
+        scene.materials[white].transmission = 0.3;
+        let f = FeatureSet::of(&scene, &lights);
+        assert!(f.has_bsdf(BsdfKind::MetallicRoughness) && f.has_bsdf(BsdfKind::RoughDielectric));
+        scene.materials[white].transmission = 0.0;
+        let f = FeatureSet::of(&scene, &lights);
+        assert!(!f.has_bsdf(BsdfKind::RoughDielectric));
+        scene.materials[white].textures.specular = Some(crate::scene::textures::TextureRef {
+            texture: 0,
+            texcoord: 0,
+            transform: crate::scene::textures::TextureRef::IDENTITY,
+        });
+        let f = FeatureSet::of(&scene, &lights);
+        assert!(f.specular_textures && f.textures);
+        assert!(f.constants().contains(&("HAS_SPECULAR_TEXTURES", 1.0)));
     }
 
     #[test]

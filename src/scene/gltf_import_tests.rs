@@ -536,7 +536,7 @@ fn material_mapping() {
             SmoothConductor,
             MetallicRoughness,
             SmoothDielectric,
-            ThinDielectric,
+            MetallicRoughness,
             MetallicRoughness,
             RoughConductor,
             RoughConductor
@@ -549,6 +549,12 @@ fn material_mapping() {
     );
     assert!(close(s.materials[1].base_color, Vec3::new(0.9, 0.8, 0.7)));
     assert_eq!(s.materials[3].ior, 1.33);
+    // Fractional transmission is kept too, as the transmitting share of the dielectric.
+    assert_eq!(
+        (s.materials[4].transmission, s.materials[4].thin_walled),
+        (0.6, true)
+    );
+    assert!(!s.materials[3].thin_walled);
     assert_eq!(s.materials[4].ior, 1.5);
     assert_eq!(s.materials[0].specular, 0.0);
     assert_eq!(s.materials[5].specular, 1.0);

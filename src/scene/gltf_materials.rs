@@ -6,12 +6,7 @@ use crate::scene::textures::{AlphaMode, MaterialTextures};
 
 /// Material texture slots that the renderer does not read. occlusionTexture is left out on
 /// purpose: a path tracer computes occlusion, so it is not needed and not warned about.
-const IGNORED_TEXTURES: &[&str] = &[
-    "specularTexture",
-    "specularColorTexture",
-    "transmissionTexture",
-    "thicknessTexture",
-];
+const IGNORED_TEXTURES: &[&str] = &["thicknessTexture"];
 
 impl Importer<'_> {
     /// Converts every glTF material, in order, so glTF material i is Scene::materials[i].
@@ -28,6 +23,17 @@ impl Importer<'_> {
             }
             let mut material = convert_material(&m, &what, self.label)?;
             material.textures = self.material_textures(&m, &what)?;
+            if material.textures.transmission.is_some()
+                && matches!(
+                    material.kind,
+                    BsdfKind::SmoothDielectric
+                        | BsdfKind::ThinDielectric
+                        | BsdfKind::RoughDielectric
+                )
+            {
+                // Transmission varies per texel: only the mixed BSDF covers every value.
+                material.kind = BsdfKind::MetallicRoughness;
+            }
             if material.textures.metallic_roughness.is_some()
                 && material.metallic > 0.0
                 && !matches!(
@@ -77,6 +83,23 @@ impl Importer<'_> {
             let t = i.extension_value("KHR_texture_transform");
             out.emissive = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
         }
+        if let Some(spec) = m.specular() {
+            if let Some(i) = spec.specular_texture() {
+                let w = format!("{what}: specularTexture");
+                let t = i.extension_value("KHR_texture_transform");
+                out.specular = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
+            }
+            if let Some(i) = spec.specular_color_texture() {
+                let w = format!("{what}: specularColorTexture");
+                let t = i.extension_value("KHR_texture_transform");
+                out.specular_color = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
+            }
+        }
+        if let Some(i) = m.transmission().and_then(|t| t.transmission_texture()) {
+            let w = format!("{what}: transmissionTexture");
+            let t = i.extension_value("KHR_texture_transform");
+            out.transmission = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
+        }
         Ok(out)
     }
 
@@ -117,6 +140,7 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
     let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
     let mut ior = m.ior().unwrap_or(1.5);
     let specular = m.specular().map_or(1.0, |s| s.specular_factor());
+    let specular_color = Vec3::from(m.specular().map_or([1.0; 3], |s| s.specular_color_factor()));
     let strength = m.emissive_strength().unwrap_or(1.0);
     let emission = Vec3::from(m.emissive_factor()) * strength;
     let factors = [
@@ -129,7 +153,10 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         ior,
         specular,
     ];
-    if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() {
+    if factors.iter().any(|f| !f.is_finite())
+        || !emission.is_finite()
+        || !specular_color.is_finite()
+    {
         return Err(format!("{what}: a factor is not finite"));
     }
     if ior < 1.0 {
@@ -137,20 +164,21 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         ior = 1.5;
     }
     let fractional = |v: f32| v > 0.0 && v < 1.0;
-    if fractional(transmission) {
-        let to = u8::from(transmission >= 0.5);
-        log::warn!(
-            "{label}: {what}: rounded transmission {transmission} to {to} (only 0 or 1 are supported)"
-        );
-    }
     let roughness = roughness.clamp(0.0, 1.0);
     let metallic = metallic.clamp(0.0, 1.0);
+    let transmission = transmission.clamp(0.0, 1.0);
+    // glTF 2.0 Appendix B: mix(dielectric, metal, metallic), and KHR_materials_transmission
+    // replaces a share of the dielectric's diffuse base: a full metal does not transmit.
+    let smooth = roughness < 1e-3;
     let kind = match () {
-        _ if transmission >= 0.5 && m.volume().is_some() => BsdfKind::SmoothDielectric,
-        _ if transmission >= 0.5 => BsdfKind::ThinDielectric,
-        _ if fractional(metallic) => BsdfKind::MetallicRoughness,
-        _ if metallic == 1.0 && roughness < 1e-3 => BsdfKind::SmoothConductor,
+        _ if metallic == 1.0 && smooth => BsdfKind::SmoothConductor,
         _ if metallic == 1.0 => BsdfKind::RoughConductor,
+        _ if transmission == 1.0 && metallic == 0.0 && smooth && m.volume().is_some() => {
+            BsdfKind::SmoothDielectric
+        }
+        _ if transmission == 1.0 && metallic == 0.0 && smooth => BsdfKind::ThinDielectric,
+        _ if transmission == 1.0 && metallic == 0.0 => BsdfKind::RoughDielectric,
+        _ if transmission > 0.0 || fractional(metallic) => BsdfKind::MetallicRoughness,
         _ if specular == 0.0 => BsdfKind::Lambert,
         _ => BsdfKind::Plastic,
     };
@@ -166,6 +194,9 @@ pub(super) fn convert_material(m: &gltf::Material, what: &str, label: &str) -> R
         roughness,
         ior,
         specular: specular.max(0.0),
+        specular_color: specular_color.max(Vec3::ZERO),
+        transmission,
+        thin_walled: m.volume().is_none(),
         emission: emission.max(Vec3::ZERO),
         double_sided: m.double_sided(),
         metallic,

@@ -265,3 +265,90 @@ fn vertex_colours_second_uvs_and_tangents_are_read() {
         );
     }
 }
+
+#[test]
+fn specular_colour_factor_and_textures_are_read() {
+    let mut bin = Bin::default();
+    let material = json!({"pbrMetallicRoughness": {"metallicFactor": 0.0},
+        "extensions": {"KHR_materials_specular": {"specularFactor": 0.5,
+            "specularColorFactor": [1.0, 0.5, 0.25],
+            "specularTexture": {"index": 0}, "specularColorTexture": {"index": 0}}}});
+    let rest = json!({"images": [{"uri": format!("data:image/png;base64,{}", b64(&png(1, 1, &[[255, 128, 0, 200]])))}],
+                      "textures": [{"source": 0}], "extensionsUsed": ["KHR_materials_specular"]});
+    let doc = textured_doc(&mut bin, material, rest, &[]);
+    let s = load_json("specular.gltf", &bin.doc(doc)).unwrap();
+    let m = &s.materials[0];
+    assert_eq!(m.kind, BsdfKind::Plastic);
+    assert_eq!(
+        (m.specular, m.specular_color),
+        (0.5, Vec3::new(1.0, 0.5, 0.25))
+    );
+    assert!(m.textures.specular.is_some() && m.textures.specular_color.is_some());
+    // F0 = min(0.04 · colour, 1) · 0.5, F90 = 0.5, packed as 16-bit unorms.
+    let g = crate::gpu::scene_buffers::gpu_material(m);
+    let unorm = |w: u32| [(w & 0xffff) as f32 / 65535.0, (w >> 16) as f32 / 65535.0];
+    let coat = [unorm(g.coat[0]), unorm(g.coat[1])].concat();
+    for (a, b) in coat.iter().zip([0.02, 0.01, 0.005, 0.5]) {
+        assert!((a - b).abs() < 1e-5, "{coat:?}");
+    }
+}
+
+#[test]
+fn transmission_factor_texture_and_volume_choose_the_kind() {
+    let png_uri = || {
+        format!(
+            "data:image/png;base64,{}",
+            b64(&png(1, 1, &[[128, 0, 0, 255]]))
+        )
+    };
+    let load = |ext: Value, pbr: Value| {
+        let mut bin = Bin::default();
+        let mut material = json!({"pbrMetallicRoughness": pbr.clone(), "extensions": ext});
+        material["pbrMetallicRoughness"]["metallicFactor"] =
+            pbr.get("metallicFactor").cloned().unwrap_or(json!(0.0));
+        let rest = json!({"images": [{"uri": png_uri()}], "textures": [{"source": 0}],
+            "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_volume"]});
+        let doc = textured_doc(&mut bin, material, rest, &[]);
+        load_json("transmission.gltf", &bin.doc(doc))
+            .unwrap()
+            .materials[0]
+            .clone()
+    };
+    let volume = json!({"thicknessFactor": 0.1});
+    // Rough and full: the microfacet dielectric, refracting with a volume.
+    let m = load(
+        json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_volume": volume}),
+        json!({"roughnessFactor": 0.4}),
+    );
+    assert_eq!((m.kind, m.thin_walled), (BsdfKind::RoughDielectric, false));
+    let m = load(
+        json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}}),
+        json!({"roughnessFactor": 0.4}),
+    );
+    assert_eq!((m.kind, m.thin_walled), (BsdfKind::RoughDielectric, true));
+    // Smooth and full: the delta kinds, as before.
+    let m = load(
+        json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}}),
+        json!({"roughnessFactor": 0.0}),
+    );
+    assert_eq!(m.kind, BsdfKind::ThinDielectric);
+    // Textured: the mixed kind, whose transmitting share varies per texel.
+    let m = load(
+        json!({"KHR_materials_transmission": {"transmissionFactor": 1.0, "transmissionTexture": {"index": 0}}}),
+        json!({"roughnessFactor": 0.0}),
+    );
+    assert_eq!(m.kind, BsdfKind::MetallicRoughness);
+    assert!(m.textures.transmission.is_some() && m.transmission == 1.0);
+    // A full metal does not transmit.
+    let m = load(
+        json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}}),
+        json!({"metallicFactor": 1.0, "roughnessFactor": 0.5}),
+    );
+    assert_eq!(m.kind, BsdfKind::RoughConductor);
+    let g = crate::gpu::scene_buffers::gpu_material(&load(
+        json!({"KHR_materials_transmission": {"transmissionFactor": 0.25}}),
+        json!({"metallicFactor": 0.5}),
+    ));
+    assert_eq!((g.flags & 0xff, g.flags >> 11 & 1), (6, 1));
+    assert_eq!(g.transmission, 0.25);
+}

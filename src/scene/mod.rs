@@ -98,8 +98,12 @@ pub enum BsdfKind {
     /// a Lambertian base.
     Plastic,
     /// The full glTF metallic-roughness BRDF (glTF 2.0 Appendix B) for fractional or
-    /// textured metallic: mix(plastic, GGX conductor with F0 = base colour, metallic).
+    /// textured metallic: mix(plastic, GGX conductor with F0 = base colour, metallic), with
+    /// a transmitting share of rough dielectric for fractional or textured transmission.
     MetallicRoughness,
+    /// transmission 1 with roughness > 0: microfacet reflection and refraction (Walter et
+    /// al. 2007), refracting with KHR_materials_volume and thin-walled without.
+    RoughDielectric,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -112,8 +116,15 @@ pub struct Material {
     pub roughness: f32,
     /// Index of refraction of the interior (dielectrics) or of the coat (plastic).
     pub ior: f32,
-    /// KHR_materials_specular specularFactor (scales the coat's F0 in plastic).
+    /// KHR_materials_specular specularFactor: the coat's F90, and a scale of its F0.
     pub specular: f32,
+    /// KHR_materials_specular specularColorFactor: tints the coat's F0 (linear).
+    pub specular_color: Vec3,
+    /// KHR_materials_transmission transmissionFactor: the transmitting share of the
+    /// dielectric ([`BsdfKind::MetallicRoughness`]; 1 for the dielectric kinds).
+    pub transmission: f32,
+    /// Transmission without KHR_materials_volume: a thin wall that does not bend light.
+    pub thin_walled: bool,
     /// Emitted radiance: emissiveFactor × emissive_strength.
     pub emission: Vec3,
     /// Emission and shading on both faces. Otherwise emission leaves the front face only.
@@ -141,6 +152,14 @@ impl Material {
             roughness: 1.0,
             ior: 1.5,
             specular: 1.0,
+            specular_color: Vec3::ONE,
+            transmission: match kind {
+                BsdfKind::SmoothDielectric
+                | BsdfKind::ThinDielectric
+                | BsdfKind::RoughDielectric => 1.0,
+                _ => 0.0,
+            },
+            thin_walled: kind == BsdfKind::ThinDielectric,
             emission: Vec3::ZERO,
             double_sided: false,
             metallic: match kind {

@@ -145,6 +145,12 @@ pub struct MaterialTextures {
     pub normal: Option<(TextureRef, f32)>,
     /// sRGB emission, times emissiveFactor × emissive strength.
     pub emissive: Option<TextureRef>,
+    /// KHR_materials_specular specularTexture: A scales specularFactor.
+    pub specular: Option<TextureRef>,
+    /// KHR_materials_specular specularColorTexture: sRGB, tints the coat's F0.
+    pub specular_color: Option<TextureRef>,
+    /// KHR_materials_transmission transmissionTexture: R scales transmissionFactor.
+    pub transmission: Option<TextureRef>,
 }
 
 impl MaterialTextures {
@@ -153,6 +159,9 @@ impl MaterialTextures {
             || self.metallic_roughness.is_some()
             || self.normal.is_some()
             || self.emissive.is_some()
+            || self.specular.is_some()
+            || self.specular_color.is_some()
+            || self.transmission.is_some()
     }
 }
 

@@ -117,7 +117,11 @@ fn materials() -> Value {
                 {"offset": [0.1, 0.2], "rotation": 0.3, "scale": [2, 2]}}},
             "metallicRoughnessTexture": {"index": 0}},
          "normalTexture": {"index": 0, "scale": 0.7},
-         "emissiveTexture": {"index": 0}, "emissiveFactor": [0.5, 0.5, 0.5]}
+         "emissiveTexture": {"index": 0}, "emissiveFactor": [0.5, 0.5, 0.5]},
+        {"name": "rough transmission", "pbrMetallicRoughness": {"metallicFactor": 0.1, "roughnessFactor": 0.4},
+         "extensions": {"KHR_materials_transmission": {"transmissionFactor": 0.7, "transmissionTexture": {"index": 0}},
+            "KHR_materials_specular": {"specularFactor": 0.8, "specularColorFactor": [1, 0.5, 0.2],
+                "specularTexture": {"index": 0}, "specularColorTexture": {"index": 0}}}}
     ])
 }
 

@@ -3,7 +3,8 @@
 //! chi2 tests do). A cell for "no sample" checks that the pdf integrates to the valid mass.
 
 use crate::harness::{
-    TestRng, run_pure, run_with_scene, scene_renderer, wgsl_material, wgsl_metallic_material,
+    TestRng, run_pure, run_with_scene, scene_renderer, wgsl_coloured_plastic, wgsl_material,
+    wgsl_metallic_material, wgsl_rough_dielectric, wgsl_transmissive_metallic,
 };
 use crate::scenes;
 use bidir::scene::BsdfKind;
@@ -144,15 +145,20 @@ fn chi2_pure(name: &str, body: &str, grid: Grid) {
 }
 
 fn bsdf_body(material: &str, wo: Vec3) -> String {
+    bsdf_body_on(material, wo, true)
+}
+
+/// As [`bsdf_body`], on the geometric front (`front`) or back of the surface.
+fn bsdf_body_on(material: &str, wo: Vec3, front: bool) -> String {
     let wo = wo.normalize();
     format!(
         "const CHI_WO = vec3<f32>({:?}, {:?}, {:?});
         fn chi_sample(u: vec3<f32>) -> vec4<f32> {{
-            let s = bsdf_sample({material}, CHI_WO, true, u, MODE_RADIANCE);
+            let s = bsdf_sample({material}, CHI_WO, {front}, u, MODE_RADIANCE);
             if !s.valid || s.pdf == 0.0 {{ return vec4<f32>(0.0); }}
             return vec4<f32>(s.wi, s.pdf);
         }}
-        fn chi_pdf(d: vec3<f32>) -> f32 {{ return bsdf_pdf({material}, CHI_WO, d, true); }}",
+        fn chi_pdf(d: vec3<f32>) -> f32 {{ return bsdf_pdf({material}, CHI_WO, d, {front}); }}",
         wo.x, wo.y, wo.z
     )
 }
@@ -196,6 +202,62 @@ fn chi2_rough_plastic_mixture() {
         &bsdf_body(&m, Vec3::new(0.6, 0.0, 0.5)),
         default_grid(),
     );
+}
+
+#[test]
+fn chi2_rough_plastic_with_a_coloured_coat() {
+    let m = wgsl_coloured_plastic([0.3, 0.6, 0.9], 0.3, [0.4, 0.1, 0.03], 0.6);
+    chi2_pure(
+        "coloured-coat plastic",
+        &bsdf_body(&m, Vec3::new(0.5, -0.2, 0.6)),
+        default_grid(),
+    );
+}
+
+/// Rough transmission over the whole sphere: reflection and refraction entering and leaving
+/// (inside, with total internal reflection), the thin-walled mirrored lobe, and the
+/// transmitting share of a metallic-roughness material.
+#[test]
+fn chi2_rough_transmission() {
+    for (name, m, theta_deg, front) in [
+        (
+            "rough glass alpha 0.3 entering at 40 deg",
+            wgsl_rough_dielectric([1.0; 3], 0.3, 1.5, false),
+            40.0f32,
+            true,
+        ),
+        (
+            "rough glass alpha 0.5 leaving at 30 deg",
+            wgsl_rough_dielectric([1.0; 3], 0.5, 1.5, false),
+            30.0,
+            false,
+        ),
+        (
+            "rough glass alpha 0.2 leaving at 60 deg (total internal reflection)",
+            wgsl_rough_dielectric([1.0; 3], 0.2, 1.5, false),
+            60.0,
+            false,
+        ),
+        (
+            "rough thin glass alpha 0.4 at 50 deg",
+            wgsl_rough_dielectric([1.0; 3], 0.4, 1.5, true),
+            50.0,
+            true,
+        ),
+        (
+            "metallic-roughness transmission 0.5 metallic 0.2 at 35 deg",
+            wgsl_transmissive_metallic([0.8, 0.5, 0.3], 0.3, 0.2, 0.5, false),
+            35.0,
+            true,
+        ),
+    ] {
+        let t = theta_deg.to_radians();
+        chi2_pure(
+            name,
+            &bsdf_body_on(&m, Vec3::new(t.sin(), 0.1, t.cos()), front),
+            default_grid(),
+        );
+    }
 }
 
 #[test]

@@ -201,8 +201,105 @@ fn wgsl_material_with(
     coat_f0: f32,
     metallic: f32,
 ) -> String {
-    format!(
-        "Material(vec4<f32>({:?}, {:?}, {:?}, 1.0), vec4<f32>(0.0), {alpha:?}, {ior:?}, {coat_f0:?}, {kind}u, 0u, {metallic:?}, 0u, 0.0)",
-        base[0], base[1], base[2]
-    )
+    WgslMaterial {
+        kind,
+        base,
+        alpha,
+        ior,
+        coat: [coat_f0, coat_f0, coat_f0, 1.0],
+        metallic,
+        ..WgslMaterial::default()
+    }
+    .wgsl()
+}
+
+/// Every field of a WGSL `Material` that the BSDF tests set.
+#[derive(Clone, Copy)]
+pub struct WgslMaterial {
+    pub kind: u32,
+    pub base: [f32; 3],
+    pub alpha: f32,
+    pub ior: f32,
+    /// The coat's F0 (rgb) and F90.
+    pub coat: [f32; 4],
+    pub metallic: f32,
+    pub transmission: f32,
+    pub thin_walled: bool,
+}
+
+impl Default for WgslMaterial {
+    fn default() -> Self {
+        WgslMaterial {
+            kind: 0,
+            base: [1.0; 3],
+            alpha: 0.0,
+            ior: 1.5,
+            coat: [0.04, 0.04, 0.04, 1.0],
+            metallic: 0.0,
+            transmission: 0.0,
+            thin_walled: false,
+        }
+    }
+}
+
+impl WgslMaterial {
+    pub fn wgsl(&self) -> String {
+        let [r, g, b] = self.base;
+        let [c0, c1, c2, c3] = self.coat;
+        format!(
+            "Material(vec4<f32>({r:?}, {g:?}, {b:?}, 1.0), vec4<f32>(0.0), vec4<f32>({c0:?}, {c1:?}, {c2:?}, {c3:?}), {:?}, {:?}, {:?}, {:?}, {}u, 0u, {}u, 0u, 0.0)",
+            self.alpha,
+            self.ior,
+            self.metallic,
+            self.transmission,
+            self.kind,
+            self.thin_walled as u32
+        )
+    }
+}
+
+/// A WGSL plastic `Material` with a coloured coat (KHR_materials_specular): F0 per channel
+/// and F90.
+pub fn wgsl_coloured_plastic(base: [f32; 3], alpha: f32, f0: [f32; 3], f90: f32) -> String {
+    WgslMaterial {
+        kind: 5,
+        base,
+        alpha,
+        coat: [f0[0], f0[1], f0[2], f90],
+        ..WgslMaterial::default()
+    }
+    .wgsl()
+}
+
+/// A WGSL rough dielectric (kind 7): refracting, or thin-walled.
+pub fn wgsl_rough_dielectric(base: [f32; 3], alpha: f32, ior: f32, thin_walled: bool) -> String {
+    WgslMaterial {
+        kind: 7,
+        base,
+        alpha,
+        ior,
+        thin_walled,
+        ..WgslMaterial::default()
+    }
+    .wgsl()
+}
+
+/// A WGSL metallic-roughness material (kind 6) with a transmitting share.
+pub fn wgsl_transmissive_metallic(
+    base: [f32; 3],
+    alpha: f32,
+    metallic: f32,
+    transmission: f32,
+    thin_walled: bool,
+) -> String {
+    WgslMaterial {
+        kind: 6,
+        base,
+        alpha,
+        metallic,
+        transmission,
+        thin_walled,
+        ..WgslMaterial::default()
+    }
+    .wgsl()
 }

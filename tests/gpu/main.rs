@@ -23,4 +23,5 @@ mod scene_limits;
 mod splats;
 mod texture_lighting;
 mod textures;
+mod transmission;
 mod viewer;

@@ -1,10 +1,11 @@
-//! Textures that light and cover: PT = LT = BPT on a scene lit only by an emissive texture
-//! (and the same light as separate untextured squares), and alpha MASK and BLEND coverage
-//! against an exact image in PT, LT and BPT.
+//! Textures that light, cover and tint: PT = LT = BPT on a scene lit only by an emissive
+//! texture (and the same light as separate untextured squares), alpha MASK and BLEND
+//! coverage against an exact image in PT, LT and BPT, and KHR_materials_specular's and
+//! KHR_materials_transmission's textures against the same values as factors.
 
 use crate::convergence::{assert_same_image, render_chunks};
-use crate::gltf_builder::{Gltf, corner_uvs, quad};
-use crate::textures::SIZE;
+use crate::gltf_builder::{Gltf, camera_node, corner_uvs, quad};
+use crate::textures::{SIZE, sky};
 use bidir::render::Algorithm;
 use bidir::scene::textures::srgb_to_linear;
 use bidir::scene::{LoadOptions, Scene};
@@ -277,4 +278,118 @@ fn alpha_mask_and_blend_cover_what_the_texture_says_in_pt_lt_and_bpt() {
         assert_same_image(&format!("{name}: LT vs PT"), &lt, &pt, &|_| true);
         assert_same_image(&format!("{name}: BPT vs PT"), &bpt, &pt, &|_| true);
     }
+}
+
+/// A glossy plastic quad under a white sky whose coat is tinted either by
+/// specularColorFactor or by a constant specularColorTexture of the same (linear) colour,
+/// and weighted by a constant specularTexture alpha or the same specularFactor.
+fn tinted_coat(textured: bool) -> Scene {
+    let mut g = Gltf::default();
+    let q = quad(&mut g, [0.0, 0.0, 1.0]);
+    let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
+    // sRGB 255/160/60 is linear (1, 0.3515, 0.0452); alpha 128 is 0.502.
+    g.png("tint.png", 2, 2, &[[255, 160, 60, 128]; 4]);
+    let colour = [
+        1.0,
+        srgb_to_linear(160.0 / 255.0),
+        srgb_to_linear(60.0 / 255.0),
+    ];
+    let specular = if textured {
+        json!({"specularFactor": 1.0, "specularColorFactor": [1.0, 1.0, 1.0],
+               "specularTexture": {"index": 0}, "specularColorTexture": {"index": 0}})
+    } else {
+        json!({"specularFactor": 128.0 / 255.0, "specularColorFactor": colour})
+    };
+    let (camera, camera_node) = camera_node(1.0);
+    let rest = json!({
+        "meshes": [{"primitives": [{"attributes": {"POSITION": q.position, "NORMAL": q.normal, "TEXCOORD_0": uv},
+            "indices": q.indices, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.3,
+            "baseColorFactor": [0.2, 0.2, 0.2, 1.0]},
+            "extensions": {"KHR_materials_specular": specular, "KHR_materials_ior": {"ior": 3.0}}}],
+        "images": [{"uri": "tint.png"}],
+        "textures": [{"source": 0}],
+        "cameras": [camera],
+        "nodes": [{"mesh": 0}, camera_node],
+        "extensionsUsed": ["KHR_materials_specular", "KHR_materials_ior"],
+    });
+    g.load("tinted_coat", rest, &sky()).unwrap()
+}
+
+#[test]
+fn specular_colour_and_weight_textures_tint_the_coat_like_their_factors() {
+    let textured = render_chunks(&tinted_coat(true), Algorithm::Pt, SIZE, 2, 8, 16);
+    let factors = render_chunks(&tinted_coat(false), Algorithm::Pt, SIZE, 2, 8, 16);
+    assert_same_image("specular textures vs factors", &textured, &factors, &|_| {
+        true
+    });
+    // The tint shows: red reflects more than blue.
+    let m = factors.mean_image();
+    let (r, b): (f64, f64) = m.iter().fold((0.0, 0.0), |(r, b), p| (r + p[0], b + p[2]));
+    assert!(r > 1.1 * b, "red {r} vs blue {b}");
+}
+
+/// An emitting backdrop at z = −1 seen through a rough thin-walled window at z = 0 whose
+/// dielectric transmits either by transmissionFactor or by a constant transmissionTexture
+/// (R = 128, linear 0.502) of the same value. Nothing lights the window's front, so all
+/// that reaches the camera came through it.
+fn textured_window(textured: bool) -> Scene {
+    let mut g = Gltf::default();
+    let back_p = g.floats(&[
+        [-3.0, 3.0, -1.0],
+        [3.0, 3.0, -1.0],
+        [3.0, -3.0, -1.0],
+        [-3.0, -3.0, -1.0],
+    ]);
+    let back_n = g.floats(&[[0.0, 0.0, 1.0]; 4]);
+    let q = quad(&mut g, [0.0, 0.0, 1.0]);
+    let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
+    let i = q.indices;
+    g.png("transmission.png", 2, 2, &[[128, 0, 0, 255]; 4]);
+    let transmission = if textured {
+        json!({"transmissionFactor": 1.0, "transmissionTexture": {"index": 0}})
+    } else {
+        json!({"transmissionFactor": 128.0 / 255.0})
+    };
+    let (camera, camera_node) = camera_node(1.0);
+    let rest = json!({
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": back_p, "NORMAL": back_n}, "indices": i, "material": 0}]},
+            {"primitives": [{"attributes": {"POSITION": q.position, "NORMAL": q.normal, "TEXCOORD_0": uv}, "indices": i, "material": 1}]},
+        ],
+        "materials": [
+            {"emissiveFactor": [1.0, 1.0, 1.0],
+             "pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorFactor": [0.0, 0.0, 0.0, 1.0]}},
+            {"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.3},
+             "extensions": {"KHR_materials_transmission": transmission}},
+        ],
+        "images": [{"uri": "transmission.png"}],
+        "textures": [{"source": 0}],
+        "cameras": [camera],
+        "nodes": [{"mesh": 0}, {"mesh": 1}, camera_node],
+        "extensionsUsed": ["KHR_materials_transmission"],
+    });
+    g.load("textured_window", rest, &LoadOptions::default())
+        .unwrap()
+}
+
+#[test]
+fn transmission_texture_lets_light_through_like_its_factor() {
+    let textured = textured_window(true);
+    let m = &textured.materials[1];
+    assert!(m.textures.transmission.is_some() && m.transmission == 1.0);
+    let textured = render_chunks(&textured, Algorithm::Pt, SIZE, 3, 8, 16);
+    let factor = render_chunks(&textured_window(false), Algorithm::Pt, SIZE, 3, 8, 16);
+    assert_same_image(
+        "transmission texture vs factor",
+        &textured,
+        &factor,
+        &|_| true,
+    );
+    // Light comes through: about half of the backdrop's radiance 1, less the reflection.
+    let mean = factor.mean_image().iter().map(|p| p[1]).sum::<f64>() / (SIZE * SIZE) as f64;
+    assert!(
+        mean > 0.3 && mean < 0.55,
+        "mean radiance through the window {mean}"
+    );
 }

@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 
 pub const SIZE: u32 = 32;
 
-fn sky() -> LoadOptions {
+pub fn sky() -> LoadOptions {
     LoadOptions {
         background: Some(Vec3::ONE),
         ..Default::default()

@@ -2,15 +2,22 @@
 // once) and the per-wave parameters; group 1 is the per-iteration path state. The Rust side
 // that creates them is src/gpu/pipelines.rs.
 
-struct BvhNode {
-    bmin: vec3<f32>,
-    left_or_first: u32,   // interior: left child (right = left + 1); leaf: first triangle
-    bmax: vec3<f32>,
-    count: u32,           // 0: interior; else triangles in the leaf
+// A node of the 4-wide BVH (src/scene/bvh_wide.rs): its children's boxes per axis, and per
+// child an interior node index (count 0), a leaf's first triangle (count ≥ 1 triangles), or
+// nothing (count WIDE_EMPTY).
+struct WideNode {
+    lo_x: vec4<f32>,
+    lo_y: vec4<f32>,
+    lo_z: vec4<f32>,
+    hi_x: vec4<f32>,
+    hi_y: vec4<f32>,
+    hi_z: vec4<f32>,
+    child: vec4<u32>,
+    count: vec4<u32>,
 }
 
 @group(0) @binding(0) var<uniform> params: FrameParams;
-@group(0) @binding(1) var<storage, read> bvh_nodes: array<BvhNode>;
+@group(0) @binding(1) var<storage, read> bvh_nodes: array<WideNode>;
 // Three vec4 per triangle in BVH order: v0 (w = bitcast material), v1 (w = bitcast light
 // index or INVALID), v2 (w unused).
 @group(0) @binding(2) var<storage, read> tri_geometry: array<vec4<f32>>;

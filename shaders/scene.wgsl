@@ -1,7 +1,10 @@
-// scene.wgsl: ray queries against the scene buffers (stack-based BVH traversal, closest and
-// any hit) and the surface at a hit. Needs bindings.wgsl.
+// scene.wgsl: ray queries against the scene buffers (stack-based wide-BVH traversal, closest
+// and any hit) and the surface at a hit. Needs bindings.wgsl.
 
-const TRAVERSAL_STACK: u32 = 64u;   // = bvh::MAX_DEPTH on the CPU
+const TRAVERSAL_STACK: u32 = 64u;   // = bvh_wide::TRAVERSAL_STACK on the CPU
+const WIDE_EMPTY: u32 = 0xffffffffu;
+// A leaf on the stack: LEAF_FLAG | first triangle << 3 | (triangles − 1).
+const LEAF_FLAG: u32 = 0x80000000u;
 
 struct Hit {
     t: f32,
@@ -15,61 +18,109 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
     return 1.0 / select(d, select(-tiny, tiny, d >= vec3<f32>(0.0)), abs(d) < tiny);
 }
 
+// The slab test of all four children of n at once: each child's entry distance, or F32_MAX
+// where the ray misses its box within t_max (or the slot is empty). Widened as intersect_aabb.
+fn intersect_children(n: WideNode, org: vec3<f32>, inv_dir: vec3<f32>, t_max: f32) -> vec4<f32> {
+    let tx0 = (n.lo_x - org.x) * inv_dir.x;
+    let tx1 = (n.hi_x - org.x) * inv_dir.x;
+    let ty0 = (n.lo_y - org.y) * inv_dir.y;
+    let ty1 = (n.hi_y - org.y) * inv_dir.y;
+    let tz0 = (n.lo_z - org.z) * inv_dir.z;
+    let tz1 = (n.hi_z - org.z) * inv_dir.z;
+    let enter = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec4<f32>(0.0)));
+    let exit = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec4<f32>(t_max))) * 1.0000004;
+    let hit = (enter <= exit) & (n.count != vec4<u32>(WIDE_EMPTY));
+    return select(vec4<f32>(F32_MAX), enter, hit);
+}
+
 // Closest hit in (0, t_max), or tri = INVALID. With `any_hit` it returns the first hit found.
+// Wide-BVH traversal: one node fetch tests four boxes; closest-hit rays visit the nearest
+// child next and push the others far to near (a five-comparator sorting network, in selects:
+// dynamic indexing of a vector spills it on SIMD backends); any-hit rays skip the sort.
 fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     let sh = ray_shear(dir);
     let inv_dir = safe_inverse(dir);
     var hit = Hit(t_max_in, 0.0, 0.0, INVALID);
     var stack: array<u32, TRAVERSAL_STACK>;
     var sp = 0u;
-    var node_index = 0u;
-    if intersect_aabb(org, inv_dir, bvh_nodes[0].bmin, bvh_nodes[0].bmax, hit.t) == F32_MAX {
-        return hit;
-    }
+    var entry = 0u;
+    var live = true;
+    // While-while (Aila & Laine 2009): interior nodes until this ray holds a leaf, then the
+    // leaf. On SIMD backends the lanes then do node work together and leaf work together.
     loop {
-        let node = bvh_nodes[node_index];
-        if node.count > 0u {
-            for (var i = 0u; i < node.count; i += 1u) {
-                let tri = node.left_or_first + i;
-                let v0 = tri_geometry[3u * tri].xyz;
-                let v1 = tri_geometry[3u * tri + 1u].xyz;
-                let v2 = tri_geometry[3u * tri + 2u].xyz;
-                let r = intersect_triangle(org, sh, v0, v1, v2, hit.t);
-                if r.x > 0.0 && !(HAS_ALPHA && alpha_passes(tri, r.yz, org, dir)) {
-                    hit = Hit(r.x, r.y, r.z, tri);
-                    if any_hit {
-                        return hit;
-                    }
-                }
+        while live && (entry & LEAF_FLAG) == 0u {
+            let n = bvh_nodes[entry];
+            let t = intersect_children(n, org, inv_dir, hit.t);
+            let e = select(n.child, vec4<u32>(LEAF_FLAG) | (n.child << vec4<u32>(3u)) | (n.count - 1u), n.count != vec4<u32>(0u));
+            var t0 = t.x;
+            var t1 = t.y;
+            var t2 = t.z;
+            var t3 = t.w;
+            var e0 = e.x;
+            var e1 = e.y;
+            var e2 = e.z;
+            var e3 = e.w;
+            if !any_hit {
+                // (0,1) (2,3) (0,2) (1,3) (1,2): ascending entry distance.
+                var c = t1 < t0;
+                let a0 = select(t0, t1, c); t1 = select(t1, t0, c); t0 = a0;
+                let b0 = select(e0, e1, c); e1 = select(e1, e0, c); e0 = b0;
+                c = t3 < t2;
+                let a2 = select(t2, t3, c); t3 = select(t3, t2, c); t2 = a2;
+                let b2 = select(e2, e3, c); e3 = select(e3, e2, c); e2 = b2;
+                c = t2 < t0;
+                let a4 = select(t0, t2, c); t2 = select(t2, t0, c); t0 = a4;
+                let b4 = select(e0, e2, c); e2 = select(e2, e0, c); e0 = b4;
+                c = t3 < t1;
+                let a5 = select(t1, t3, c); t3 = select(t3, t1, c); t1 = a5;
+                let b5 = select(e1, e3, c); e3 = select(e3, e1, c); e1 = b5;
+                c = t2 < t1;
+                let a6 = select(t1, t2, c); t2 = select(t2, t1, c); t1 = a6;
+                let b6 = select(e1, e2, c); e2 = select(e2, e1, c); e1 = b6;
             }
-        } else {
-            let l = node.left_or_first;
-            let left = bvh_nodes[l];
-            let right = bvh_nodes[l + 1u];
-            let tl = intersect_aabb(org, inv_dir, left.bmin, left.bmax, hit.t);
-            let tr = intersect_aabb(org, inv_dir, right.bmin, right.bmax, hit.t);
-            if tl != F32_MAX && tr != F32_MAX {
-                // Visit the nearer child first; push the farther one.
-                let near_is_left = tl <= tr;
-                stack[sp] = select(l, l + 1u, near_is_left);
+            if t3 < F32_MAX {
+                stack[sp] = e3;
                 sp += 1u;
-                node_index = select(l + 1u, l, near_is_left);
-                continue;
             }
-            if tl != F32_MAX {
-                node_index = l;
-                continue;
+            if t2 < F32_MAX {
+                stack[sp] = e2;
+                sp += 1u;
             }
-            if tr != F32_MAX {
-                node_index = l + 1u;
-                continue;
+            if t1 < F32_MAX {
+                stack[sp] = e1;
+                sp += 1u;
+            }
+            if t0 < F32_MAX {
+                entry = e0;
+            } else if sp > 0u {
+                sp -= 1u;
+                entry = stack[sp];
+            } else {
+                live = false;
+            }
+        }
+        if !live {
+            break;
+        }
+        let first = (entry & ~LEAF_FLAG) >> 3u;
+        let count = (entry & 7u) + 1u;
+        for (var tri = first; tri < first + count; tri += 1u) {
+            let v0 = tri_geometry[3u * tri].xyz;
+            let v1 = tri_geometry[3u * tri + 1u].xyz;
+            let v2 = tri_geometry[3u * tri + 2u].xyz;
+            let r = intersect_triangle(org, sh, v0, v1, v2, hit.t);
+            if r.x > 0.0 && !(HAS_ALPHA && alpha_passes(tri, r.yz, org, dir)) {
+                hit = Hit(r.x, r.y, r.z, tri);
+                if any_hit {
+                    return hit;
+                }
             }
         }
         if sp == 0u {
             break;
         }
         sp -= 1u;
-        node_index = stack[sp];
+        entry = stack[sp];
     }
     return hit;
 }

@@ -77,8 +77,8 @@ pub struct PathVertex {
     pub normals: [u32; 4],
 }
 
-/// `BvhNode` in bindings.wgsl is `crate::scene::bvh::BvhNode`.
-pub use crate::scene::bvh::BvhNode;
+/// `WideNode` in bindings.wgsl is `crate::scene::bvh_wide::WideNode`.
+pub use crate::scene::bvh_wide::WideNode;
 
 /// Member names and byte offsets of a WGSL struct, plus its size, as naga lays it out.
 #[derive(Debug, PartialEq)]
@@ -219,15 +219,19 @@ mod tests {
             size_of::<PathVertex>(),
         );
         check(
-            "BvhNode",
+            "WideNode",
             &src,
             &[
-                ("bmin", offset_of!(BvhNode, min)),
-                ("left_or_first", offset_of!(BvhNode, left_or_first)),
-                ("bmax", offset_of!(BvhNode, max)),
-                ("count", offset_of!(BvhNode, count)),
+                ("lo_x", offset_of!(WideNode, lo)),
+                ("lo_y", offset_of!(WideNode, lo) + 16),
+                ("lo_z", offset_of!(WideNode, lo) + 32),
+                ("hi_x", offset_of!(WideNode, hi)),
+                ("hi_y", offset_of!(WideNode, hi) + 16),
+                ("hi_z", offset_of!(WideNode, hi) + 32),
+                ("child", offset_of!(WideNode, child)),
+                ("count", offset_of!(WideNode, count)),
             ],
-            size_of::<BvhNode>(),
+            size_of::<WideNode>(),
         );
     }
 

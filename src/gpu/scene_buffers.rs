@@ -5,7 +5,8 @@
 
 use super::layout::{GpuLight, GpuMaterial};
 use super::texture_buffers;
-use crate::scene::bvh::{Bvh, BvhNode};
+use crate::scene::bvh::Bvh;
+use crate::scene::bvh_wide::{WideBvh, WideNode};
 use crate::scene::lights::{LightKind, LightSet, scene_sphere};
 use crate::scene::limits::{SizeLimits, SizeNeed, check_scene_size};
 use crate::scene::{AlphaMode, BsdfKind, PunctualLight, Scene};
@@ -166,7 +167,7 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 
 impl SceneBuffers {
     /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
-    pub fn needs<'a>(scene: &Scene, bvh: &Bvh, set: &LightSet) -> [SizeNeed<'a>; 9] {
+    pub fn needs<'a>(scene: &Scene, bvh: &WideBvh, set: &LightSet) -> [SizeNeed<'a>; 9] {
         let n = scene.triangles.len() as u64;
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
@@ -177,7 +178,7 @@ impl SceneBuffers {
             SizeNeed::new(
                 "bvh_nodes",
                 bvh.nodes.len() as u64,
-                size(size_of::<BvhNode>()),
+                size(size_of::<WideNode>()),
             ),
             SizeNeed::new("tri_geometry", n, size(3 * size_of::<[f32; 4]>())),
             SizeNeed::new("tri_normals", n, size(size_of::<[u32; 4]>())),
@@ -202,6 +203,7 @@ impl SceneBuffers {
         device: &wgpu::Device,
         scene: &Scene,
         bvh: &Bvh,
+        wide: &WideBvh,
         set: &LightSet,
     ) -> Result<SceneBuffers> {
         let n = scene.triangles.len();
@@ -209,7 +211,7 @@ impl SceneBuffers {
         // copies are allocated or a buffer is created.
         let l = device.limits();
         check_scene_size(
-            &Self::needs(scene, bvh, set),
+            &Self::needs(scene, wide, set),
             &SizeLimits::gpu(l.max_storage_buffer_binding_size, l.max_buffer_size),
         )
         .map_err(|e| anyhow::anyhow!("{}: the scene does not fit the GPU: {e}", scene.name))?;
@@ -268,7 +270,7 @@ impl SceneBuffers {
             )
         };
         Ok(SceneBuffers {
-            bvh_nodes: make("bvh_nodes", bytemuck::cast_slice(&bvh.nodes))?,
+            bvh_nodes: make("bvh_nodes", bytemuck::cast_slice(&wide.nodes))?,
             tri_geometry: make("tri_geometry", bytemuck::cast_slice(&geometry))?,
             tri_normals: make("tri_normals", bytemuck::cast_slice(&normals))?,
             materials: make("materials", bytemuck::cast_slice(&materials))?,

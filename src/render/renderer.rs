@@ -29,6 +29,7 @@ use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
 use crate::scene::bvh::Bvh;
+use crate::scene::bvh_wide::WideBvh;
 use crate::scene::lights::LightSet;
 use anyhow::{Result, bail};
 use std::mem::size_of;
@@ -78,6 +79,7 @@ impl Default for RenderSettings {
 pub struct SetupReport {
     pub triangles: usize,
     pub lights: usize,
+    /// Nodes of the wide BVH the GPU traverses.
     pub bvh_nodes: usize,
     pub bvh_depth: u32,
     pub bvh_build_seconds: f64,
@@ -187,6 +189,14 @@ impl Renderer {
             bvh.sah_cost,
             bvh.build_seconds * 1e3
         );
+        let wide = WideBvh::from_binary(&bvh)
+            .map_err(|e| anyhow::anyhow!("{}: the BVH cannot be uploaded: {e}", scene.name))?;
+        log::info!(
+            "wide BVH: {} nodes, {:.2} children per node, at most {} stack entries",
+            wide.nodes.len(),
+            wide.mean_children,
+            wide.max_stack
+        );
         let light_set = LightSet::build(scene);
         if light_set.lights.is_empty() {
             log::warn!(
@@ -194,7 +204,7 @@ impl Renderer {
                 scene.name
             );
         }
-        let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &light_set)?;
+        let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &wide, &light_set)?;
         // Model only what the scene needs: its BSDF and light kinds pick the kernels, and a
         // scene where nothing scatters needs no path beyond the first segment.
         let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
@@ -413,7 +423,7 @@ impl Renderer {
         let setup = SetupReport {
             triangles: triangles.len(),
             lights: light_set.lights.len(),
-            bvh_nodes: bvh.nodes.len(),
+            bvh_nodes: wide.nodes.len(),
             bvh_depth: bvh.depth,
             bvh_build_seconds: bvh.build_seconds,
             bvh_sah_cost: bvh.sah_cost,

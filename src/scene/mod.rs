@@ -5,6 +5,7 @@
 
 pub mod builtin;
 pub mod bvh;
+pub mod bvh_wide;
 pub mod environment;
 pub mod environment_distribution;
 pub mod fuzz_oracle;

@@ -6,6 +6,7 @@ use bidir::gpu::scene_buffers::SceneBuffers;
 use bidir::scene::LoadOptions;
 use bidir::scene::builtin::default_scene;
 use bidir::scene::bvh::Bvh;
+use bidir::scene::bvh_wide::WideBvh;
 use bidir::scene::lights::LightSet;
 
 /// A second device on the shared adapter, with a 1 MiB storage binding limit.
@@ -31,17 +32,18 @@ fn a_scene_over_the_binding_limit_is_a_clear_error() {
         .map(|i| scene.triangle_positions(i))
         .collect();
     let bvh = Bvh::build(&tris);
+    let wide = WideBvh::from_binary(&bvh).unwrap();
     let set = LightSet::build(&scene);
-    let sum: u64 = SceneBuffers::needs(&scene, &bvh, &set)
+    let sum: u64 = SceneBuffers::needs(&scene, &wide, &set)
         .iter()
         .map(|n| n.count * n.bytes_each)
         .sum();
     // The counted sizes are the real ones.
-    let full = SceneBuffers::upload(&ctx().device, &scene, &bvh, &set).unwrap();
+    let full = SceneBuffers::upload(&ctx().device, &scene, &bvh, &wide, &set).unwrap();
     assert_eq!(full.bytes, sum);
 
     let device = small_device();
-    let msg = match SceneBuffers::upload(&device, &scene, &bvh, &set) {
+    let msg = match SceneBuffers::upload(&device, &scene, &bvh, &wide, &set) {
         Ok(_) => panic!("150k triangles do not fit a 1 MiB binding"),
         Err(e) => format!("{e:#}"),
     };

@@ -46,9 +46,12 @@ fn geometric_spacing(rng: &mut Rng) -> Vec<[Vec3; 3]> {
     tris
 }
 
-/// Leaves (first, count) of the binary tree and of the wide tree, each sorted.
-fn leaves(bvh: &Bvh, wide: &WideBvh) -> (Vec<(u32, u32)>, Vec<(u32, u32)>) {
-    let mut b: Vec<(u32, u32)> = bvh
+/// A leaf's (first triangle, count).
+type Leaf = (u32, u32);
+
+/// Leaves of the binary tree and of the wide tree, each sorted.
+fn leaves(bvh: &Bvh, wide: &WideBvh) -> (Vec<Leaf>, Vec<Leaf>) {
+    let mut b: Vec<Leaf> = bvh
         .nodes
         .iter()
         .filter(|n| n.is_leaf())

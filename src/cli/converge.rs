@@ -6,9 +6,9 @@ use crate::converge::report::{Crop, checkpoints_csv, crop_strip, markdown_table}
 use crate::converge::{AlgorithmRun, Reference, plot, run_algorithm};
 use crate::gpu::GpuContext;
 use crate::image::{ImageRgb, RenderMetadata, read_exr, write_exr, write_png};
-use crate::render::features::KernelFeatures;
 use crate::render::{Algorithm, RenderSettings, Renderer};
 use crate::scene::Scene;
+use crate::scene::features::KernelFeatures;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::fmt::Write;

@@ -2,9 +2,9 @@
 
 use super::common::{SceneArgs, TransportArgs};
 use crate::gpu::GpuContext;
-use crate::render::features::KernelFeatures;
 use crate::render::strategies::StrategyImages;
 use crate::render::{Algorithm, RenderSettings};
+use crate::scene::features::KernelFeatures;
 use crate::viewer::ViewerOptions;
 use anyhow::{Result, bail};
 use clap::Args;

@@ -1,7 +1,7 @@
 //! Bind group layouts and compute pipelines for the passes (bindings.wgsl is the other side).
 
 use super::shaders::{Pass, SplatMode, pass_source};
-use crate::render::features::FeatureSet;
+use crate::scene::features::FeatureSet;
 use std::time::Instant;
 
 /// Group 0: the per-wave parameters (dynamic offset) and the scene; group 1: path state.

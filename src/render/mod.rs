@@ -5,7 +5,6 @@
 
 pub mod camera;
 pub mod counters;
-pub mod features;
 mod iterations;
 pub mod outputs;
 pub mod renderer;

@@ -15,7 +15,6 @@
 use super::camera::set_camera;
 use super::counters::COUNTER_SLOTS;
 pub use super::counters::Counters;
-use super::features::{FeatureSet, KernelFeatures};
 use super::stepping::IterationProgress;
 use super::strategies::StrategyImages;
 use super::timing::PassTimer;
@@ -30,6 +29,7 @@ use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
 use crate::scene::bvh::Bvh;
 use crate::scene::bvh_wide::WideBvh;
+use crate::scene::features::{FeatureSet, KernelFeatures};
 use crate::scene::lights::LightSet;
 use anyhow::{Result, bail};
 use std::mem::size_of;

@@ -8,6 +8,7 @@ pub mod bvh;
 pub mod bvh_wide;
 pub mod environment;
 pub mod environment_distribution;
+pub mod features;
 pub mod fuzz_oracle;
 mod gltf_data;
 pub mod gltf_import;

@@ -5,9 +5,9 @@
 
 use crate::harness::ctx;
 use bidir::gpu::shaders::SplatMode;
-use bidir::render::features::KernelFeatures;
 use bidir::render::{Algorithm, RenderSettings, Renderer};
 use bidir::scene::builtin::default_scene;
+use bidir::scene::features::KernelFeatures;
 use bidir::scene::{LoadOptions, Scene};
 
 fn render(scene: &Scene, algorithm: Algorithm, kernels: KernelFeatures) -> (Vec<[f32; 4]>, String) {

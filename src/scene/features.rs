@@ -1,4 +1,5 @@
-//! The feature set of a scene: which BSDF and light kinds it contains. The passes are
+//! The feature set of a scene: which BSDF, light, texture and alpha features it contains
+//! (it lives with the scene, below the GPU layer that compiles for it). The passes are
 //! compiled for exactly that set: every case of a BSDF or light switch is guarded by a WGSL
 //! `override` constant (`HAS_*` in common.wgsl), so the driver folds the cases a scene lacks
 //! out of the kernel. `FeatureSet::full()` keeps everything, for comparison (`--features full`).

@@ -8,6 +8,7 @@ pub mod counters;
 mod iterations;
 pub mod outputs;
 pub mod renderer;
+mod setup;
 pub mod stepping;
 pub mod strategies;
 pub mod timing;

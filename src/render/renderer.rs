@@ -13,27 +13,21 @@
 //! Recording whole iterations is `iterations.rs`; chunks of one, `stepping.rs`.
 
 use super::camera::set_camera;
-use super::counters::COUNTER_SLOTS;
 pub use super::counters::Counters;
+use super::setup;
 use super::stepping::IterationProgress;
 use super::strategies::StrategyImages;
 use super::timing::PassTimer;
-use super::waves::{Wave, plan_waves};
+use super::waves::Wave;
 use super::{Algorithm, MisHeuristic};
 use crate::gpu::GpuContext;
-use crate::gpu::layout::{FrameParams, PathVertex};
-use crate::gpu::pipeline_cache::DiskPipelineCache;
-use crate::gpu::pipelines::{KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS};
+use crate::gpu::layout::FrameParams;
+use crate::gpu::pipelines::PassPipelines;
 use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
-use crate::scene::bvh::Bvh;
-use crate::scene::bvh_wide::WideBvh;
 use crate::scene::features::{FeatureSet, KernelFeatures};
-use crate::scene::lights::LightSet;
-use anyhow::{Result, bail};
-use std::mem::size_of;
-use std::time::Instant;
+use anyhow::Result;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -130,298 +124,51 @@ pub struct Renderer {
     pub(super) run_splats: bool,
     pub setup: SetupReport,
     _scene: SceneBuffers,
+    /// The path-state buffers only the bind group refers to.
+    _state: Vec<wgpu::Buffer>,
 }
 
 const PARAM_SLOTS: u32 = 64;
 
-fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
-        binding,
-        resource: buffer.as_entire_binding(),
-    }
-}
-
 impl Renderer {
+    /// Sets the renderer up for `scene` as a list of named steps (render/setup.rs).
     pub fn new(ctx: &GpuContext, scene: &Scene, settings: RenderSettings) -> Result<Renderer> {
-        if settings.width == 0 || settings.height == 0 {
-            bail!("the image size must be at least 1×1");
-        }
-        if settings.max_depth == 0 {
-            bail!("--max-depth must be at least 1");
-        }
-        if settings.light_paths == Some(0) && settings.algorithm.traces_light_subpaths() {
-            bail!(
-                "--light-paths must be at least 1 for --algo {}",
-                settings.algorithm.name()
-            );
-        }
         let device = ctx.device.clone();
         let queue = ctx.queue.clone();
         let limits = device.limits();
-        let needed = SCENE_BINDINGS + STATE_BINDINGS;
-        if limits.max_storage_buffers_per_shader_stage < needed {
-            bail!(
-                "this adapter allows {} storage buffers per shader stage; the passes need {needed}",
-                limits.max_storage_buffers_per_shader_stage
-            );
-        }
-        let has_float_atomics = device
-            .features()
-            .contains(wgpu::Features::SHADER_FLOAT32_ATOMIC);
-        let splat_mode = match settings.splat {
-            None if has_float_atomics => SplatMode::Float,
-            None => SplatMode::Fixed,
-            Some(SplatMode::Float) if !has_float_atomics => bail!(
-                "this adapter has no SHADER_FLOAT32_ATOMIC, so float splats are not available; use fixed-point splats"
-            ),
-            Some(mode) => mode,
-        };
-
-        let triangles: Vec<[glam::Vec3; 3]> = (0..scene.triangles.len())
-            .map(|i| scene.triangle_positions(i))
-            .collect();
-        let bvh = Bvh::build(&triangles);
-        log::info!(
-            "BVH: {} triangles, {} nodes, depth {}, SAH cost {:.2}, built in {:.1} ms",
-            triangles.len(),
-            bvh.nodes.len(),
-            bvh.depth,
-            bvh.sah_cost,
-            bvh.build_seconds * 1e3
-        );
-        let wide = WideBvh::from_binary(&bvh)
-            .map_err(|e| anyhow::anyhow!("{}: the BVH cannot be uploaded: {e}", scene.name))?;
-        log::info!(
-            "wide BVH: {} nodes, {:.2} children per node, at most {} stack entries",
-            wide.nodes.len(),
-            wide.mean_children,
-            wide.max_stack
-        );
-        let light_set = LightSet::build(scene);
-        if light_set.lights.is_empty() {
-            log::warn!(
-                "{}: the scene has no light with positive power; the image will be black",
-                scene.name
-            );
-        }
+        setup::check_settings(&settings)?;
+        setup::check_adapter(&limits)?;
+        let splat_mode = setup::splat_mode(&device, settings.splat)?;
+        let (bvh, wide) = setup::build_bvh(scene)?;
+        let light_set = setup::build_lights(scene);
         let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &wide, &light_set)?;
         // Model only what the scene needs: its BSDF and light kinds pick the kernels, and a
         // scene where nothing scatters needs no path beyond the first segment.
         let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
-        let mut settings = settings;
-        let needed = features.max_depth_needed(settings.max_depth);
-        if needed < settings.max_depth {
-            log::info!(
-                "{}: nothing scatters light, so paths stop at depth {needed}",
-                scene.name
-            );
-            settings.max_depth = needed;
-        }
+        let settings = setup::trim_depth(settings, &features, &scene.name);
         let run_splats = settings.algorithm.traces_light_subpaths() && features.splats_possible();
-
-        let pixels = settings.width as u64 * settings.height as u64;
-        let binding_limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        // The compensated mean's blocks (two RGBA f32 per pixel) are the largest binding.
-        let accumulation_bytes = pixels * 32;
-        if accumulation_bytes > binding_limit || pixels > u32::MAX as u64 {
-            bail!(
-                "a {}×{} image needs {} MiB of accumulation, over this adapter's storage binding limit of {} MiB",
-                settings.width,
-                settings.height,
-                accumulation_bytes >> 20,
-                binding_limit >> 20
-            );
-        }
-        let light_paths = if settings.algorithm.traces_light_subpaths() {
-            settings.light_paths.map_or(pixels, u64::from)
-        } else {
-            0
-        };
-        let vertex_bytes = settings.max_depth as u64 * size_of::<PathVertex>() as u64;
-        let Some(waves) = plan_waves(pixels, light_paths, vertex_bytes, binding_limit) else {
-            bail!(
-                "--max-depth {} does not fit one subpath in a storage binding",
-                settings.max_depth
-            );
-        };
-        if waves.len() as u32 >= PARAM_SLOTS {
-            bail!(
-                "the image needs {} waves; at most {} are supported",
-                waves.len(),
-                PARAM_SLOTS - 1
-            );
-        }
-        let wave_pixels = waves.iter().map(|w| w.pixels as u64).max().unwrap_or(0);
-        let wave_lights = waves.iter().map(|w| w.lights as u64).max().unwrap_or(0);
-        let splat_regions = 1 + 2 * settings.strategies.techniques().len() as u64;
-        let splat_bytes = splat_regions * pixels * splat_mode.entry_bytes();
-        let strategy_bytes = (splat_regions - 1) * pixels * 16;
-        if splat_bytes.max(strategy_bytes) > binding_limit {
-            bail!(
-                "--strategies at {}×{} needs {} MiB of splat buffer, over this adapter's storage binding limit of {} MiB; render the strategy images smaller",
-                settings.width,
-                settings.height,
-                splat_bytes >> 20,
-                binding_limit >> 20
-            );
-        }
-
-        let storage = |label: &str, size: u64| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                // At least one PathVertex: bindings are checked against the struct size.
-                size: size.max(size_of::<PathVertex>() as u64),
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let depth = settings.max_depth as u64;
-        // Buffers only for the subpaths the algorithm traces (LT has no eye subpaths).
-        let eye_pixels = if settings.algorithm.traces_eye_subpaths() {
-            wave_pixels
-        } else {
-            0
-        };
-        let eye_vertices = storage("eye_vertices", eye_pixels * vertex_bytes);
-        let eye_path_lengths = storage("eye_path_lengths", eye_pixels * 4);
-        let contributions = storage("contributions", eye_pixels * depth * 16);
-        let accumulation = storage("accumulation", pixels * 16);
-        let accumulation_blocks = storage("accumulation_blocks", accumulation_bytes);
-        let counters = storage("counters", COUNTER_SLOTS * 4);
-        let light_vertices = storage("light_vertices", wave_lights * vertex_bytes);
-        let light_path_lengths = storage("light_path_lengths", wave_lights * 4);
-        let eye_image = storage("eye_image", pixels * 16);
-        let splats = storage("splats", splat_bytes);
-        let strategy_means = storage("strategy_means", strategy_bytes);
-        let counters_staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counters staging"),
-            size: COUNTER_SLOTS * 4,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-
-        let params_size = size_of::<FrameParams>() as u64;
-        let params_stride =
-            params_size.next_multiple_of(limits.min_uniform_buffer_offset_alignment as u64);
-        let params_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("frame params"),
-            size: params_stride * PARAM_SLOTS as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-
-        let disk_cache = DiskPipelineCache::open(ctx);
-        let config = KernelConfig {
-            splat: splat_mode,
-            features,
-            strategies: settings.strategies != StrategyImages::Off,
-        };
-        let pipelines = PassPipelines::new(
-            &device,
-            params_size,
-            &config,
-            disk_cache.as_ref().map(|c| &c.cache),
-        );
-        if let Some(c) = &disk_cache {
-            c.save();
-        }
-        log::info!("kernels for {}", features.label());
-        let scene_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene"),
-            layout: &pipelines.scene_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &params_buffer,
-                        offset: 0,
-                        size: wgpu::BufferSize::new(params_size),
-                    }),
-                },
-                entry(1, &scene_buffers.bvh_nodes),
-                entry(2, &scene_buffers.tri_geometry),
-                entry(3, &scene_buffers.tri_normals),
-                entry(4, &scene_buffers.materials),
-                entry(5, &scene_buffers.lights),
-                entry(6, &scene_buffers.light_cdf),
-                entry(7, &scene_buffers.texture_data),
-                entry(8, &scene_buffers.tri_attributes),
-                entry(9, &scene_buffers.environment),
-            ],
-        });
-        let state_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("path state"),
-            layout: &pipelines.state_layout,
-            entries: &[
-                entry(0, &eye_vertices),
-                entry(1, &eye_path_lengths),
-                entry(2, &contributions),
-                entry(3, &accumulation),
-                entry(4, &counters),
-                entry(5, &light_vertices),
-                entry(6, &light_path_lengths),
-                entry(7, &eye_image),
-                entry(8, &splats),
-                entry(9, &strategy_means),
-                entry(10, &accumulation_blocks),
-            ],
-        });
-
-        let mut base_params: FrameParams = bytemuck::Zeroable::zeroed();
-        set_camera(
-            &mut base_params,
-            &scene.camera,
-            settings.width,
-            settings.height,
-        );
-        base_params.width = settings.width;
-        base_params.height = settings.height;
-        base_params.seed = settings.seed;
-        base_params.max_depth = settings.max_depth;
-        base_params.light_count = scene_buffers.light_count;
-        base_params.background_light = scene_buffers.background_light.unwrap_or(u32::MAX);
-        base_params.rr_depth = settings.rr_depth;
-        base_params.light_paths = light_paths as u32;
-        base_params.algorithm = settings.algorithm.gpu_code();
-        base_params.mis_heuristic = settings.mis.gpu_code();
-        let recorded = settings.strategies.techniques();
-        base_params.strategies = recorded.len() as u32;
-        base_params.strategy_first = recorded.first().map_or(0, |t| t.index());
-
-        // Drivers such as lavapipe compile a pipeline at its first dispatch, not at its
-        // creation: one empty dispatch of every pass moves that cost here, into the compile
-        // time, and out of the first iteration's.
-        let warm_up = Instant::now();
-        {
-            let mut p = base_params;
-            (p.width, p.height, p.max_depth) = (0, 0, 1);
-            (p.pixel_count, p.light_path_count) = (0, 0);
-            queue.write_buffer(&params_buffer, 0, bytemuck::bytes_of(&p));
-            let mut encoder = device.create_command_encoder(&Default::default());
-            {
-                let mut cpass = encoder.begin_compute_pass(&Default::default());
-                for pass in Pass::ALL {
-                    cpass.set_pipeline(pipelines.get(pass));
-                    cpass.set_bind_group(0, &scene_group, &[0]);
-                    cpass.set_bind_group(1, &state_group, &[]);
-                    cpass.dispatch_workgroups(1, 1, 1);
-                }
-            }
-            queue.submit([encoder.finish()]);
-            device.poll(wgpu::PollType::wait_indefinitely())?;
-        }
-        let compile_seconds = pipelines.compile_seconds + warm_up.elapsed().as_secs_f64();
+        let plan = setup::plan_memory(&settings, splat_mode, &limits, PARAM_SLOTS)?;
+        let state = setup::StateBuffers::new(&device, &settings, &plan);
+        let params = setup::ParamsBuffer::new(&device, &limits, PARAM_SLOTS);
+        let pipelines = setup::build_pipelines(ctx, splat_mode, features, &settings, &params);
+        let scene_group = setup::scene_group(&device, &pipelines, &params, &scene_buffers);
+        let state_group = setup::state_group(&device, &pipelines, &state);
+        let base_params = setup::base_params(&settings, scene, &scene_buffers, plan.light_paths);
+        let compile_seconds = pipelines.compile_seconds
+            + setup::warm_up(
+                &device,
+                &queue,
+                &pipelines,
+                &params,
+                base_params,
+                [&scene_group, &state_group],
+            )?;
         log::info!("shader compile and first dispatch: {compile_seconds:.2} s");
-
         let timer = ctx
             .has_timestamps
             .then(|| PassTimer::new(&device, &queue, PARAM_SLOTS * Pass::ALL.len() as u32));
         let setup = SetupReport {
-            triangles: triangles.len(),
+            triangles: scene.triangles.len(),
             lights: light_set.lights.len(),
             bvh_nodes: wide.nodes.len(),
             bvh_depth: bvh.depth,
@@ -429,8 +176,8 @@ impl Renderer {
             bvh_sah_cost: bvh.sah_cost,
             shader_compile_seconds: compile_seconds,
             scene_bytes: scene_buffers.bytes,
-            waves: waves.len(),
-            light_paths: light_paths as u32,
+            waves: plan.waves.len(),
+            light_paths: plan.light_paths as u32,
             splat_mode: settings
                 .algorithm
                 .traces_light_subpaths()
@@ -444,24 +191,25 @@ impl Renderer {
             run_splats,
             settings,
             pipelines,
-            params_buffer,
-            params_stride,
+            params_buffer: params.buffer,
+            params_stride: params.stride,
             param_slots: PARAM_SLOTS,
             scene_group,
             state_group,
-            accumulation,
-            splats,
-            strategy_means,
-            counters,
-            counters_staging,
+            accumulation: state.accumulation,
+            splats: state.splats,
+            strategy_means: state.strategy_means,
+            counters: state.counters,
+            counters_staging: state.counters_staging,
             counter_totals: Counters::default(),
-            waves,
+            waves: plan.waves,
             progress: None,
             base_params,
             samples: 0,
             timer,
             setup,
             _scene: scene_buffers,
+            _state: state.rest,
         })
     }
 

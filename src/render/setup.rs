@@ -1,0 +1,438 @@
+//! The steps of [`Renderer::new`](super::renderer::Renderer::new), in the order it takes them:
+//! check the settings and the adapter, pick the splat mode, build the BVH and the lights, plan
+//! the path-state memory (waves), create the buffers, the pipelines and the bind groups, fill
+//! the constant frame parameters, and warm the pipelines up.
+
+use std::mem::size_of;
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+
+use super::camera::set_camera;
+use super::counters::COUNTER_SLOTS;
+use super::renderer::RenderSettings;
+use super::strategies::StrategyImages;
+use super::waves::{Wave, plan_waves};
+use crate::gpu::GpuContext;
+use crate::gpu::layout::{FrameParams, PathVertex};
+use crate::gpu::pipeline_cache::DiskPipelineCache;
+use crate::gpu::pipelines::{KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS};
+use crate::gpu::scene_buffers::SceneBuffers;
+use crate::gpu::shaders::{Pass, SplatMode};
+use crate::scene::Scene;
+use crate::scene::bvh::Bvh;
+use crate::scene::bvh_wide::WideBvh;
+use crate::scene::features::FeatureSet;
+use crate::scene::lights::LightSet;
+
+pub(super) fn check_settings(settings: &RenderSettings) -> Result<()> {
+    if settings.width == 0 || settings.height == 0 {
+        bail!("the image size must be at least 1×1");
+    }
+    if settings.max_depth == 0 {
+        bail!("--max-depth must be at least 1");
+    }
+    if settings.light_paths == Some(0) && settings.algorithm.traces_light_subpaths() {
+        bail!(
+            "--light-paths must be at least 1 for --algo {}",
+            settings.algorithm.name()
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn check_adapter(limits: &wgpu::Limits) -> Result<()> {
+    let needed = SCENE_BINDINGS + STATE_BINDINGS;
+    if limits.max_storage_buffers_per_shader_stage < needed {
+        bail!(
+            "this adapter allows {} storage buffers per shader stage; the passes need {needed}",
+            limits.max_storage_buffers_per_shader_stage
+        );
+    }
+    Ok(())
+}
+
+/// Float splats where the adapter has float atomics, fixed point elsewhere, or the request.
+pub(super) fn splat_mode(device: &wgpu::Device, requested: Option<SplatMode>) -> Result<SplatMode> {
+    let has_float_atomics = device
+        .features()
+        .contains(wgpu::Features::SHADER_FLOAT32_ATOMIC);
+    Ok(match requested {
+        None if has_float_atomics => SplatMode::Float,
+        None => SplatMode::Fixed,
+        Some(SplatMode::Float) if !has_float_atomics => bail!(
+            "this adapter has no SHADER_FLOAT32_ATOMIC, so float splats are not available; use fixed-point splats"
+        ),
+        Some(mode) => mode,
+    })
+}
+
+/// The binary BVH (its triangle order is the upload order) and the wide one the GPU traverses.
+pub(super) fn build_bvh(scene: &Scene) -> Result<(Bvh, WideBvh)> {
+    let triangles: Vec<[glam::Vec3; 3]> = (0..scene.triangles.len())
+        .map(|i| scene.triangle_positions(i))
+        .collect();
+    let bvh = Bvh::build(&triangles);
+    log::info!(
+        "BVH: {} triangles, {} nodes, depth {}, SAH cost {:.2}, built in {:.1} ms",
+        triangles.len(),
+        bvh.nodes.len(),
+        bvh.depth,
+        bvh.sah_cost,
+        bvh.build_seconds * 1e3
+    );
+    let wide = WideBvh::from_binary(&bvh)
+        .map_err(|e| anyhow::anyhow!("{}: the BVH cannot be uploaded: {e}", scene.name))?;
+    log::info!(
+        "wide BVH: {} nodes, {:.2} children per node, at most {} stack entries",
+        wide.nodes.len(),
+        wide.mean_children,
+        wide.max_stack
+    );
+    Ok((bvh, wide))
+}
+
+pub(super) fn build_lights(scene: &Scene) -> LightSet {
+    let light_set = LightSet::build(scene);
+    if light_set.lights.is_empty() {
+        log::warn!(
+            "{}: the scene has no light with positive power; the image will be black",
+            scene.name
+        );
+    }
+    light_set
+}
+
+/// A scene where nothing scatters needs no path beyond the first segment.
+pub(super) fn trim_depth(
+    mut settings: RenderSettings,
+    features: &FeatureSet,
+    scene: &str,
+) -> RenderSettings {
+    let needed = features.max_depth_needed(settings.max_depth);
+    if needed < settings.max_depth {
+        log::info!("{scene}: nothing scatters light, so paths stop at depth {needed}");
+        settings.max_depth = needed;
+    }
+    settings
+}
+
+/// What the image and the algorithm need of the path-state memory, in waves that each fit
+/// one storage binding.
+pub(super) struct MemoryPlan {
+    pub pixels: u64,
+    pub light_paths: u64,
+    pub waves: Vec<Wave>,
+    pub vertex_bytes: u64,
+    pub accumulation_bytes: u64,
+    pub wave_pixels: u64,
+    pub wave_lights: u64,
+    pub splat_bytes: u64,
+    pub strategy_bytes: u64,
+}
+
+pub(super) fn plan_memory(
+    settings: &RenderSettings,
+    splat_mode: SplatMode,
+    limits: &wgpu::Limits,
+    param_slots: u32,
+) -> Result<MemoryPlan> {
+    let pixels = settings.width as u64 * settings.height as u64;
+    let binding_limit = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    // The compensated mean's blocks (two RGBA f32 per pixel) are the largest binding.
+    let accumulation_bytes = pixels * 32;
+    if accumulation_bytes > binding_limit || pixels > u32::MAX as u64 {
+        bail!(
+            "a {}×{} image needs {} MiB of accumulation, over this adapter's storage binding limit of {} MiB",
+            settings.width,
+            settings.height,
+            accumulation_bytes >> 20,
+            binding_limit >> 20
+        );
+    }
+    let light_paths = if settings.algorithm.traces_light_subpaths() {
+        settings.light_paths.map_or(pixels, u64::from)
+    } else {
+        0
+    };
+    let vertex_bytes = settings.max_depth as u64 * size_of::<PathVertex>() as u64;
+    let Some(waves) = plan_waves(pixels, light_paths, vertex_bytes, binding_limit) else {
+        bail!(
+            "--max-depth {} does not fit one subpath in a storage binding",
+            settings.max_depth
+        );
+    };
+    if waves.len() as u32 >= param_slots {
+        bail!(
+            "the image needs {} waves; at most {} are supported",
+            waves.len(),
+            param_slots - 1
+        );
+    }
+    let wave_pixels = waves.iter().map(|w| w.pixels as u64).max().unwrap_or(0);
+    let wave_lights = waves.iter().map(|w| w.lights as u64).max().unwrap_or(0);
+    let splat_regions = 1 + 2 * settings.strategies.techniques().len() as u64;
+    let splat_bytes = splat_regions * pixels * splat_mode.entry_bytes();
+    let strategy_bytes = (splat_regions - 1) * pixels * 16;
+    if splat_bytes.max(strategy_bytes) > binding_limit {
+        bail!(
+            "--strategies at {}×{} needs {} MiB of splat buffer, over this adapter's storage binding limit of {} MiB; render the strategy images smaller",
+            settings.width,
+            settings.height,
+            splat_bytes >> 20,
+            binding_limit >> 20
+        );
+    }
+    Ok(MemoryPlan {
+        pixels,
+        light_paths,
+        waves,
+        vertex_bytes,
+        accumulation_bytes,
+        wave_pixels,
+        wave_lights,
+        splat_bytes,
+        strategy_bytes,
+    })
+}
+
+/// The path-state buffers (bind group 1), in binding order, and the counters' staging copy.
+pub(super) struct StateBuffers {
+    pub accumulation: wgpu::Buffer,
+    pub counters: wgpu::Buffer,
+    pub splats: wgpu::Buffer,
+    pub strategy_means: wgpu::Buffer,
+    pub counters_staging: wgpu::Buffer,
+    /// Bindings 0, 1, 2, 5, 6, 7, 10: used by the passes only.
+    pub rest: Vec<wgpu::Buffer>,
+}
+
+impl StateBuffers {
+    pub fn new(
+        device: &wgpu::Device,
+        settings: &RenderSettings,
+        plan: &MemoryPlan,
+    ) -> StateBuffers {
+        let storage = |label: &str, size: u64| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                // At least one PathVertex: bindings are checked against the struct size.
+                size: size.max(size_of::<PathVertex>() as u64),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let depth = settings.max_depth as u64;
+        // Buffers only for the subpaths the algorithm traces (LT has no eye subpaths).
+        let eye_pixels = if settings.algorithm.traces_eye_subpaths() {
+            plan.wave_pixels
+        } else {
+            0
+        };
+        let pixels = plan.pixels;
+        StateBuffers {
+            accumulation: storage("accumulation", pixels * 16),
+            counters: storage("counters", COUNTER_SLOTS * 4),
+            splats: storage("splats", plan.splat_bytes),
+            strategy_means: storage("strategy_means", plan.strategy_bytes),
+            counters_staging: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("counters staging"),
+                size: COUNTER_SLOTS * 4,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            rest: vec![
+                storage("eye_vertices", eye_pixels * plan.vertex_bytes),
+                storage("eye_path_lengths", eye_pixels * 4),
+                storage("contributions", eye_pixels * depth * 16),
+                storage("light_vertices", plan.wave_lights * plan.vertex_bytes),
+                storage("light_path_lengths", plan.wave_lights * 4),
+                storage("eye_image", pixels * 16),
+                storage("accumulation_blocks", plan.accumulation_bytes),
+            ],
+        }
+    }
+}
+
+/// The frame-parameter uniform buffer: one slot per wave (dynamic offsets).
+pub(super) struct ParamsBuffer {
+    pub buffer: wgpu::Buffer,
+    pub size: u64,
+    pub stride: u64,
+}
+
+impl ParamsBuffer {
+    pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, slots: u32) -> ParamsBuffer {
+        let size = size_of::<FrameParams>() as u64;
+        let stride = size.next_multiple_of(limits.min_uniform_buffer_offset_alignment as u64);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame params"),
+            size: stride * slots as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        ParamsBuffer {
+            buffer,
+            size,
+            stride,
+        }
+    }
+}
+
+/// The passes' pipelines for the scene's features, through the on-disk pipeline cache.
+pub(super) fn build_pipelines(
+    ctx: &GpuContext,
+    splat: SplatMode,
+    features: FeatureSet,
+    settings: &RenderSettings,
+    params: &ParamsBuffer,
+) -> PassPipelines {
+    let disk_cache = DiskPipelineCache::open(ctx);
+    let config = KernelConfig {
+        splat,
+        features,
+        strategies: settings.strategies != StrategyImages::Off,
+    };
+    let pipelines = PassPipelines::new(
+        &ctx.device,
+        params.size,
+        &config,
+        disk_cache.as_ref().map(|c| &c.cache),
+    );
+    if let Some(c) = &disk_cache {
+        c.save();
+    }
+    log::info!("kernels for {}", features.label());
+    pipelines
+}
+
+fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry {
+        binding,
+        resource: buffer.as_entire_binding(),
+    }
+}
+
+pub(super) fn scene_group(
+    device: &wgpu::Device,
+    pipelines: &PassPipelines,
+    params: &ParamsBuffer,
+    scene: &SceneBuffers,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("scene"),
+        layout: &pipelines.scene_layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &params.buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(params.size),
+                }),
+            },
+            entry(1, &scene.bvh_nodes),
+            entry(2, &scene.tri_geometry),
+            entry(3, &scene.tri_normals),
+            entry(4, &scene.materials),
+            entry(5, &scene.lights),
+            entry(6, &scene.light_cdf),
+            entry(7, &scene.texture_data),
+            entry(8, &scene.tri_attributes),
+            entry(9, &scene.environment),
+        ],
+    })
+}
+
+pub(super) fn state_group(
+    device: &wgpu::Device,
+    pipelines: &PassPipelines,
+    s: &StateBuffers,
+) -> wgpu::BindGroup {
+    let [
+        eye_vertices,
+        eye_lengths,
+        contributions,
+        light_vertices,
+        light_lengths,
+        eye_image,
+        blocks,
+    ] = [0, 1, 2, 3, 4, 5, 6].map(|i| &s.rest[i]);
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("path state"),
+        layout: &pipelines.state_layout,
+        entries: &[
+            entry(0, eye_vertices),
+            entry(1, eye_lengths),
+            entry(2, contributions),
+            entry(3, &s.accumulation),
+            entry(4, &s.counters),
+            entry(5, light_vertices),
+            entry(6, light_lengths),
+            entry(7, eye_image),
+            entry(8, &s.splats),
+            entry(9, &s.strategy_means),
+            entry(10, blocks),
+        ],
+    })
+}
+
+/// The frame parameters every wave shares: camera, image, depth, lights, algorithm.
+pub(super) fn base_params(
+    settings: &RenderSettings,
+    scene: &Scene,
+    buffers: &SceneBuffers,
+    light_paths: u64,
+) -> FrameParams {
+    let mut p: FrameParams = bytemuck::Zeroable::zeroed();
+    set_camera(&mut p, &scene.camera, settings.width, settings.height);
+    p.width = settings.width;
+    p.height = settings.height;
+    p.seed = settings.seed;
+    p.max_depth = settings.max_depth;
+    p.light_count = buffers.light_count;
+    p.background_light = buffers.background_light.unwrap_or(u32::MAX);
+    p.rr_depth = settings.rr_depth;
+    p.light_paths = light_paths as u32;
+    p.algorithm = settings.algorithm.gpu_code();
+    p.mis_heuristic = settings.mis.gpu_code();
+    let recorded = settings.strategies.techniques();
+    p.strategies = recorded.len() as u32;
+    p.strategy_first = recorded.first().map_or(0, |t| t.index());
+    p
+}
+
+/// Drivers such as lavapipe compile a pipeline at its first dispatch, not at its creation:
+/// one empty dispatch of every pass moves that cost here, into the compile time, and out of
+/// the first iteration's. Returns the seconds it took.
+pub(super) fn warm_up(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pipelines: &PassPipelines,
+    params: &ParamsBuffer,
+    base: FrameParams,
+    [scene_group, state_group]: [&wgpu::BindGroup; 2],
+) -> Result<f64> {
+    let started = Instant::now();
+    let mut p = base;
+    (p.width, p.height, p.max_depth) = (0, 0, 1);
+    (p.pixel_count, p.light_path_count) = (0, 0);
+    queue.write_buffer(&params.buffer, 0, bytemuck::bytes_of(&p));
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut cpass = encoder.begin_compute_pass(&Default::default());
+        for pass in Pass::ALL {
+            cpass.set_pipeline(pipelines.get(pass));
+            cpass.set_bind_group(0, scene_group, &[0]);
+            cpass.set_bind_group(1, state_group, &[]);
+            cpass.dispatch_workgroups(1, 1, 1);
+        }
+    }
+    queue.submit([encoder.finish()]);
+    device.poll(wgpu::PollType::wait_indefinitely())?;
+    Ok(started.elapsed().as_secs_f64())
+}

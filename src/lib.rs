@@ -3,8 +3,10 @@
 //! Data flow (DESIGN.md): `scene` (CPU: glTF import, BVH, lights) → `gpu` (device, packed
 //! buffers, pipelines) → `render` (the passes of one progressive iteration) → `image` (EXR /
 //! PNG, metrics, merging) → `converge` (speed against error). The front ends (`cli`, and
-//! `viewer`, the egui window) depend on the core; the core never depends on them.
+//! `viewer`, the egui window) depend on the core; the core never depends on them. `bench`
+//! times the renderer's ray queries on their own (`bidir bench-rays`).
 
+pub mod bench;
 pub mod cli;
 pub mod converge;
 pub mod gpu;

@@ -1,5 +1,6 @@
-//! The command line: `bidir render`, `compare`, `merge`, `converge` and `view`.
+//! The command line: `bidir render`, `compare`, `merge`, `converge`, `view` and `bench-rays`.
 
+mod bench_rays;
 mod common;
 mod converge;
 mod render;
@@ -36,6 +37,9 @@ pub enum Command {
     /// Open the interactive viewer: progressive rendering, camera, strategy view. Drop a
     /// scene onto the window, or use File ▸ Open, to switch.
     View(view::ViewArgs),
+    /// Time the renderer's ray queries alone (closest and any hit) on primary, diffuse and
+    /// shadow rays, checked against the CPU BVH.
+    BenchRays(bench_rays::BenchRaysArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -159,6 +163,7 @@ where
         Command::Merge(args) => merge(args),
         Command::Converge(args) => converge::run(args),
         Command::View(args) => view::run(args),
+        Command::BenchRays(args) => bench_rays::run(args),
     }
 }
 

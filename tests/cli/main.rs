@@ -1,7 +1,8 @@
 //! The `bidir` binary as a user runs it: the default scene renders, bad input fails with a
 //! clear message and a non-zero exit (never a panic), and Ctrl-C keeps the work done. The
-//! image tools (`compare`, `merge`, `converge`) are in `tools`.
+//! image tools (`compare`, `merge`, `converge`) are in `tools`, `bench-rays` in `bench_rays`.
 
+mod bench_rays;
 mod environment;
 mod tools;
 mod viewer_smoke;

@@ -1,0 +1,127 @@
+//! `bidir bench-rays` end to end: the JSON it writes, the ray file against its documented
+//! layout (README, `src/bench/ray_file.rs`), the CPU check, and bad input.
+
+use super::{assert_clean_failure, bidir, stderr};
+
+fn word(bytes: &[u8], offset: usize) -> u32 {
+    u32::from_le_bytes(bytes[offset..offset + 4].try_into().unwrap())
+}
+
+fn float(bytes: &[u8], offset: usize) -> f32 {
+    f32::from_le_bytes(bytes[offset..offset + 4].try_into().unwrap())
+}
+
+#[test]
+fn bench_rays_times_three_checked_sets_and_saves_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = bidir(
+        &[
+            "bench-rays",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--runs",
+            "1",
+            "--json",
+            "out.json",
+            "--save-rays",
+            "rays.bin",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("primary") && table.contains("any-hit"),
+        "{table}"
+    );
+
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("out.json")).unwrap()).unwrap();
+    assert_eq!(json["scene"], "cornell_spheres");
+    assert!(json["triangles"].as_u64().unwrap() > 100_000, "{json}");
+    assert!(!json["adapter"].as_str().unwrap().is_empty());
+    assert_eq!(json["runs"], 1);
+    assert_eq!(json["check_passed"], true, "{json}");
+    let sets = json["sets"].as_array().unwrap();
+    let names: Vec<&str> = sets.iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["primary", "diffuse", "shadow"]);
+    let counts: Vec<u64> = sets.iter().map(|s| s["rays"].as_u64().unwrap()).collect();
+    assert_eq!(counts[0], 32 * 32);
+    // Rays that miss make no bounce; most of the Cornell box's pixels hit.
+    assert!(
+        counts[1] <= counts[0] && counts[1] > counts[0] / 2,
+        "{counts:?}"
+    );
+    assert!(
+        counts[2] <= counts[1] && counts[2] > counts[0] / 2,
+        "{counts:?}"
+    );
+    for s in sets {
+        for query in ["closest", "any_hit"] {
+            let q = &s[query];
+            assert!(q["rays_per_second"].as_f64().unwrap() > 0.0, "{s}");
+            assert_eq!(q["run_seconds"].as_array().unwrap().len(), 1, "{s}");
+        }
+        let check = &s["check"];
+        assert_eq!(
+            check["rays"], s["rays"],
+            "a set this small is checked whole"
+        );
+        assert_eq!(check["closest_mismatches"], 0, "{s}");
+        assert_eq!(check["any_hit_mismatches"], 0, "{s}");
+    }
+
+    // The ray file: a 32-byte header, then 32 bytes per ray, set after set.
+    let bytes = std::fs::read(d.join("rays.bin")).unwrap();
+    assert_eq!(&bytes[..8], b"BIDIRRAY");
+    assert_eq!(word(&bytes, 8), 1, "version");
+    assert_eq!(word(&bytes, 12), 3, "sets");
+    let file_counts: Vec<u64> = (0..3)
+        .map(|i| u64::from(word(&bytes, 16 + 4 * i)))
+        .collect();
+    assert_eq!(file_counts, counts);
+    assert_eq!(word(&bytes, 28), 32, "bytes per ray");
+    let total: u64 = counts.iter().sum();
+    assert_eq!(bytes.len() as u64, 32 + 32 * total);
+    for k in 0..total as usize {
+        let r = 32 + 32 * k;
+        assert_eq!(float(&bytes, r + 12), 0.0, "t_min of ray {k}");
+        let dir = [0, 1, 2].map(|i| float(&bytes, r + 16 + 4 * i));
+        let len = dir.iter().map(|x| x * x).sum::<f32>().sqrt();
+        assert!((len - 1.0).abs() < 1e-5, "ray {k}: direction {dir:?}");
+        let t_max = float(&bytes, r + 28);
+        let shadow = k as u64 >= counts[0] + counts[1];
+        assert!(
+            t_max > 0.0 && (t_max < f32::MAX) == shadow,
+            "ray {k}: t_max {t_max}"
+        );
+    }
+    // Every primary ray starts at the camera.
+    assert_eq!(bytes[32..44], bytes[64..76]);
+}
+
+#[test]
+fn bench_rays_rejects_bad_input_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = bidir(&["bench-rays", "nowhere.glb", "--rays", "16"], d);
+    assert_clean_failure(&o, &["nowhere.glb"]);
+    let o = bidir(&["bench-rays", "--runs", "0"], d);
+    assert_clean_failure(&o, &["--runs"]);
+    let o = bidir(&["bench-rays", "--rays", "16", "--width", "8"], d);
+    assert_clean_failure(&o, &["--rays"]);
+    let tiny = ["bench-rays", "--rays", "16", "--runs", "1"];
+    let o = bidir(
+        &[&tiny[..], &["--save-rays", "no/such/dir/r.bin"]].concat(),
+        d,
+    );
+    assert_clean_failure(&o, &["no/such/dir/r.bin"]);
+    let o = bidir(
+        &[&tiny[..], &["--json", "no/such/dir/out.json"]].concat(),
+        d,
+    );
+    assert_clean_failure(&o, &["no/such/dir/out.json"]);
+}

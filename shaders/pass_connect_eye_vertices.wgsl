@@ -94,8 +94,25 @@ fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pi
     return unweighted * w;
 }
 
-// s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point).
-fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s: u32, t: u32) -> vec3<f32> {
+// Russian roulette on a connection before its shadow ray. A connection worth less than this
+// share of the pixel's running mean (luminance, MIS weight included) survives with
+// probability worth / (share · mean) and is then divided by it, so the estimate stays
+// unbiased, and each survivor adds exactly share · mean: the shadow rays saved are those of
+// the connections that matter least. No roulette before a pixel has a mean.
+const RR_CONNECTION_SHARE: f32 = 0.1;
+
+fn connection_survival(pixel: u32, c: vec3<f32>) -> f32 {
+    let threshold = RR_CONNECTION_SHARE * luminance(accumulation[pixel].rgb);
+    let worth = luminance(c);
+    if !(threshold > 0.0) || worth >= threshold {
+        return 1.0;
+    }
+    return worth / threshold;
+}
+
+// s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point); u: uniform, for
+// the roulette.
+fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s: u32, t: u32, u: f32) -> vec3<f32> {
     let l = vertex_bsdf(lv);
     let d = l.p - e.p;
     let dist2 = dot(d, d);
@@ -120,6 +137,20 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     if max3(unweighted) <= 0.0 {
         return vec3<f32>(0.0);
     }
+    // The MIS weight first: a connection of weight 0, or one the roulette drops, needs no
+    // shadow ray.
+    let h = params.mis_heuristic;
+    let eye_pdf_a = bsdf_pdf(e.m, e_wo, e_wi, e.front) * abs(cos_l) / dist2;
+    let light_pdf_a = bsdf_pdf(l.m, l_wo, l_wi, l.front) * abs(cos_e) / dist2;
+    let w = mis_weight_connection(vertex_mis_state(v), vertex_mis_state(lv), eye_pdf_a,
+        bsdf_pdf(e.m, e_wi, e_wo, e.front), light_pdf_a, bsdf_pdf(l.m, l_wi, l_wo, l.front), h);
+    if !(w > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let q = connection_survival(pixel, unweighted * w);
+    if u >= q {
+        return vec3<f32>(0.0);
+    }
     let org = offset_ray_origin(e.p, connection_offset_normal(e, cos_e));
     let target_p = offset_ray_origin(l.p, connection_offset_normal(l, cos_l));
     let seg = target_p - org;
@@ -128,13 +159,8 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     if trace_occluded(org, seg / seg_len, seg_len) {
         return vec3<f32>(0.0);
     }
-    let h = params.mis_heuristic;
-    let eye_pdf_a = bsdf_pdf(e.m, e_wo, e_wi, e.front) * abs(cos_l) / dist2;
-    let light_pdf_a = bsdf_pdf(l.m, l_wo, l_wi, l.front) * abs(cos_e) / dist2;
-    let w = mis_weight_connection(vertex_mis_state(v), vertex_mis_state(lv), eye_pdf_a,
-        bsdf_pdf(e.m, e_wi, e_wo, e.front), light_pdf_a, bsdf_pdf(l.m, l_wi, l_wo, l.front), h);
-    record_strategy(pixel, s, t, unweighted * w, unweighted);
-    return unweighted * w;
+    record_strategy(pixel, s, t, unweighted * (w / q), unweighted / q);
+    return unweighted * (w / q);
 }
 
 @compute @workgroup_size(64)
@@ -177,10 +203,15 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         let length = light_path_lengths[light_path];
         // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
         let last = min(length, params.max_depth - depth);
+        // One uniform per eye vertex, rotated by the golden ratio for each connection: each
+        // is uniform, which is all the roulette needs.
+        var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
+        let u0 = rng_1d(&rr);
         for (var j = 1u; j < last; j += 1u) {
             let lv = light_vertices[lbase + j];
             if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
-                radiance += connect_vertices(v, b, lv, pixel, j + 1u, t);
+                let u = fract(u0 + f32(j) * 0.618034);
+                radiance += connect_vertices(v, b, lv, pixel, j + 1u, t, u);
             }
         }
     }

@@ -2,7 +2,7 @@
 //! and the warnings for what is still ignored.
 
 use super::*;
-use crate::scene::textures::{AlphaMode, MaterialTextures};
+use crate::scene::textures::{AlphaMode, MaterialTextures, TextureRef};
 
 /// Material texture slots that the renderer does not read. occlusionTexture is left out on
 /// purpose: a path tracer computes occlusion, so it is not needed and not warned about.
@@ -55,20 +55,37 @@ impl Importer<'_> {
         Ok(())
     }
 
+    /// The texture reference of slot `slot` (its JSON name, for errors) of material `what`.
+    fn info_ref(&mut self, i: gltf::texture::Info, what: &str, slot: &str) -> Res<TextureRef> {
+        let w = format!("{what}: {slot}");
+        let t = i.extension_value("KHR_texture_transform");
+        self.texture_ref(&i.texture(), i.tex_coord(), t, &w)
+    }
+
     /// The textures of material `m`, loaded on first use.
     fn material_textures(&mut self, m: &gltf::Material, what: &str) -> Res<MaterialTextures> {
         let pbr = m.pbr_metallic_roughness();
+        let spec = m.specular();
         let mut out = MaterialTextures::default();
-        if let Some(i) = pbr.base_color_texture() {
-            let w = format!("{what}: baseColorTexture");
-            let t = i.extension_value("KHR_texture_transform");
-            out.base_color = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-        }
-        if let Some(i) = pbr.metallic_roughness_texture() {
-            let w = format!("{what}: metallicRoughnessTexture");
-            let t = i.extension_value("KHR_texture_transform");
-            out.metallic_roughness = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-        }
+        let mut slot = |i: Option<gltf::texture::Info>, name: &str| -> Res<Option<TextureRef>> {
+            i.map(|i| self.info_ref(i, what, name)).transpose()
+        };
+        out.base_color = slot(pbr.base_color_texture(), "baseColorTexture")?;
+        out.metallic_roughness =
+            slot(pbr.metallic_roughness_texture(), "metallicRoughnessTexture")?;
+        out.emissive = slot(m.emissive_texture(), "emissiveTexture")?;
+        out.specular = slot(
+            spec.as_ref().and_then(|s| s.specular_texture()),
+            "specularTexture",
+        )?;
+        out.specular_color = slot(
+            spec.as_ref().and_then(|s| s.specular_color_texture()),
+            "specularColorTexture",
+        )?;
+        out.transmission = slot(
+            m.transmission().and_then(|t| t.transmission_texture()),
+            "transmissionTexture",
+        )?;
         if let Some(i) = m.normal_texture() {
             let w = format!("{what}: normalTexture");
             let t = i.extension_value("KHR_texture_transform");
@@ -77,28 +94,6 @@ impl Importer<'_> {
                 return Err(format!("{w}: scale is not finite"));
             }
             out.normal = Some((self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?, scale));
-        }
-        if let Some(i) = m.emissive_texture() {
-            let w = format!("{what}: emissiveTexture");
-            let t = i.extension_value("KHR_texture_transform");
-            out.emissive = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-        }
-        if let Some(spec) = m.specular() {
-            if let Some(i) = spec.specular_texture() {
-                let w = format!("{what}: specularTexture");
-                let t = i.extension_value("KHR_texture_transform");
-                out.specular = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-            }
-            if let Some(i) = spec.specular_color_texture() {
-                let w = format!("{what}: specularColorTexture");
-                let t = i.extension_value("KHR_texture_transform");
-                out.specular_color = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
-            }
-        }
-        if let Some(i) = m.transmission().and_then(|t| t.transmission_texture()) {
-            let w = format!("{what}: transmissionTexture");
-            let t = i.extension_value("KHR_texture_transform");
-            out.transmission = Some(self.texture_ref(&i.texture(), i.tex_coord(), t, &w)?);
         }
         Ok(out)
     }

@@ -258,11 +258,14 @@ const SPHERE_CENTRE: Vec3 = Vec3::new(0.2, -0.45, -0.1);
 
 #[test]
 fn pt_lt_and_bpt_agree_on_a_diffuse_scene_with_area_point_and_spot_lights() {
-    let scene = diffuse_box();
-    let (size, depth) = (24, 4);
-    let pt = render_chunks(&scene, Algorithm::Pt, size, depth, 8, 16);
-    let lt = render_chunks(&scene, Algorithm::Lt, size, depth, 8, 32);
-    let bpt = render_chunks(&scene, Algorithm::Bpt, size, depth, 8, 16);
+    assert_pt_lt_and_bpt_agree(&diffuse_box(), 24, 4);
+}
+
+/// PT, LT and BPT at `size`², depth `depth`: 8 chunks of 16 spp (LT 32), every pixel compared.
+pub fn assert_pt_lt_and_bpt_agree(scene: &Scene, size: u32, depth: u32) {
+    let pt = render_chunks(scene, Algorithm::Pt, size, depth, 8, 16);
+    let lt = render_chunks(scene, Algorithm::Lt, size, depth, 8, 32);
+    let bpt = render_chunks(scene, Algorithm::Bpt, size, depth, 8, 16);
     let all = |_: usize| true;
     assert_same_image("BPT vs PT", &bpt, &pt, &all);
     assert_same_image("LT vs PT", &lt, &pt, &all);

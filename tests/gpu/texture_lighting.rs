@@ -4,7 +4,7 @@
 //! KHR_materials_transmission's textures against the same values as factors.
 
 use crate::convergence::{assert_same_image, render_chunks};
-use crate::gltf_builder::{Gltf, camera_node, corner_uvs, quad};
+use crate::gltf_builder::{Gltf, Quad, camera_node, corner_uvs, quad};
 use crate::textures::{SIZE, sky};
 use bidir::render::Algorithm;
 use bidir::scene::textures::srgb_to_linear;
@@ -155,12 +155,9 @@ fn pt_lt_and_bpt_agree_under_an_emissive_texture_on_a_textured_normal_mapped_flo
     );
 }
 
-/// A white Lambert backdrop at z = −1 under a directional light shining down −Z (from behind
-/// the camera), seen through a black quad at z = 0 that covers the middle of the frame: with
-/// alphaMode MASK (a checker of opaque and clear texels, cutoff 0.5) or BLEND (alpha 0.5
-/// everywhere). The quad blocks both the camera rays and the light where it is there.
-fn masked_window(blend: bool) -> Scene {
-    let mut g = Gltf::default();
+/// The accessors of a 6 × 6 backdrop at z = −1 facing +Z (positions, normals) and of the
+/// unit window quad at z = 0 with corner UVs: both share the quad's indices.
+fn backdrop_and_window(g: &mut Gltf) -> (usize, usize, Quad, usize) {
     let back_p = g.floats(&[
         [-3.0, 3.0, -1.0],
         [3.0, 3.0, -1.0],
@@ -168,8 +165,18 @@ fn masked_window(blend: bool) -> Scene {
         [-3.0, -3.0, -1.0],
     ]);
     let back_n = g.floats(&[[0.0, 0.0, 1.0]; 4]);
-    let q = quad(&mut g, [0.0, 0.0, 1.0]);
-    let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
+    let q = quad(g, [0.0, 0.0, 1.0]);
+    let uv = corner_uvs(g, 0.0, 0.0, 1.0, 1.0);
+    (back_p, back_n, q, uv)
+}
+
+/// A white Lambert backdrop at z = −1 under a directional light shining down −Z (from behind
+/// the camera), seen through a black quad at z = 0 that covers the middle of the frame: with
+/// alphaMode MASK (a checker of opaque and clear texels, cutoff 0.5) or BLEND (alpha 0.5
+/// everywhere). The quad blocks both the camera rays and the light where it is there.
+fn masked_window(blend: bool) -> Scene {
+    let mut g = Gltf::default();
+    let (back_p, back_n, q, uv) = backdrop_and_window(&mut g);
     let i = q.indices;
     // 4 × 4 checker: texel (x, y) opaque where x + y is even.
     let texels: Vec<[u8; 4]> = (0..16)
@@ -335,15 +342,7 @@ fn specular_colour_and_weight_textures_tint_the_coat_like_their_factors() {
 /// that reaches the camera came through it.
 fn textured_window(textured: bool) -> Scene {
     let mut g = Gltf::default();
-    let back_p = g.floats(&[
-        [-3.0, 3.0, -1.0],
-        [3.0, 3.0, -1.0],
-        [3.0, -3.0, -1.0],
-        [-3.0, -3.0, -1.0],
-    ]);
-    let back_n = g.floats(&[[0.0, 0.0, 1.0]; 4]);
-    let q = quad(&mut g, [0.0, 0.0, 1.0]);
-    let uv = corner_uvs(&mut g, 0.0, 0.0, 1.0, 1.0);
+    let (back_p, back_n, q, uv) = backdrop_and_window(&mut g);
     let i = q.indices;
     g.png("transmission.png", 2, 2, &[[128, 0, 0, 255]; 4]);
     let transmission = if textured {

@@ -4,9 +4,8 @@
 //! every technique, so all pixels are compared. Connections, next-event estimation and splats
 //! must cross the transmitting surfaces with the adjoint BSDF, or the techniques disagree.
 
-use crate::convergence::{assert_same_image, diffuse_box, render_chunks};
+use crate::convergence::{assert_pt_lt_and_bpt_agree, diffuse_box};
 use crate::scenes;
-use bidir::render::Algorithm;
 use bidir::scene::{BsdfKind, Material, Scene};
 use glam::Vec3;
 
@@ -60,13 +59,5 @@ pub fn transmission_box() -> Scene {
 
 #[test]
 fn pt_lt_and_bpt_agree_through_rough_transmission() {
-    let scene = transmission_box();
-    let (size, depth) = (24, 6);
-    let pt = render_chunks(&scene, Algorithm::Pt, size, depth, 8, 16);
-    let lt = render_chunks(&scene, Algorithm::Lt, size, depth, 8, 32);
-    let bpt = render_chunks(&scene, Algorithm::Bpt, size, depth, 8, 16);
-    let all = |_: usize| true;
-    assert_same_image("BPT vs PT", &bpt, &pt, &all);
-    assert_same_image("LT vs PT", &lt, &pt, &all);
-    assert_same_image("LT vs BPT", &lt, &bpt, &all);
+    assert_pt_lt_and_bpt_agree(&transmission_box(), 24, 6);
 }

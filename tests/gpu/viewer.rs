@@ -96,7 +96,8 @@ fn pause_stops_the_spp_counter_and_resume_restarts_it() {
 #[test]
 fn switching_the_algorithm_or_heuristic_restarts_accumulation() {
     let mut h = harness(Algorithm::Pt);
-    wait_until(&mut h, "3 spp", |a| a.session().spp() >= 3);
+    wait_until(&mut h, "8 spp", |a| a.session().spp() >= 8);
+    let pt_spp = h.state().session().spp();
     h.get_by_label("BPT").click();
     h.step();
     assert!(
@@ -108,9 +109,11 @@ fn switching_the_algorithm_or_heuristic_restarts_accumulation() {
         let s = h.state().session();
         let r = s.renderer().unwrap();
         assert_eq!(r.settings().algorithm, Algorithm::Bpt);
+        // The new renderer may already have run an iteration or two (the frame loop does not
+        // wait for the test), but it did not carry PT's samples over.
         assert!(
-            r.samples() <= 1,
-            "accumulation did not restart: {}",
+            r.samples() < pt_spp,
+            "accumulation did not restart: {} samples after {pt_spp} of PT",
             r.samples()
         );
     }

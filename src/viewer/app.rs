@@ -238,14 +238,14 @@ impl ViewerApp {
             match self.texture {
                 Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
                     device,
-                    &target.srgb_view,
+                    &target.egui_view,
                     wgpu::FilterMode::Nearest,
                     id,
                 ),
                 None => {
                     self.texture = Some(egui_renderer.register_native_texture(
                         device,
-                        &target.srgb_view,
+                        &target.egui_view,
                         wgpu::FilterMode::Nearest,
                     ))
                 }

@@ -181,11 +181,13 @@ struct DisplayParams {
     pad: [f32; 3],
 }
 
-/// The rgba8 texture the display pass writes, with an sRGB view for egui.
+/// The rgba8 texture the display pass writes (already sRGB-encoded), and the view egui draws.
 pub struct DisplayTarget {
     pub texture: wgpu::Texture,
-    /// An Rgba8UnormSrgb view: egui decodes it to linear and encodes it for the screen again.
-    pub srgb_view: wgpu::TextureView,
+    /// A plain Rgba8Unorm view. egui-wgpu expects textures that are not sRGB-aware: it takes
+    /// the sampled values as display (gamma) values. An Rgba8UnormSrgb view would be decoded
+    /// to linear by the sampler and shown as if linear were display values, far too dark.
+    pub egui_view: wgpu::TextureView,
     storage_view: wgpu::TextureView,
     pub size: (u32, u32),
 }
@@ -206,11 +208,9 @@ impl DisplayTarget {
             usage: wgpu::TextureUsages::STORAGE_BINDING
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[wgpu::TextureFormat::Rgba8UnormSrgb],
+            view_formats: &[],
         });
-        let srgb_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(wgpu::TextureFormat::Rgba8UnormSrgb),
-            // Sampled only: sRGB formats cannot be storage textures.
+        let egui_view = texture.create_view(&wgpu::TextureViewDescriptor {
             usage: Some(wgpu::TextureUsages::TEXTURE_BINDING),
             ..Default::default()
         });
@@ -220,7 +220,7 @@ impl DisplayTarget {
         });
         DisplayTarget {
             texture,
-            srgb_view,
+            egui_view,
             storage_view,
             size,
         }

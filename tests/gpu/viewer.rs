@@ -396,3 +396,45 @@ fn the_display_pass_matches_its_f64_reference() {
         }
     }
 }
+
+/// What reaches the screen is what the PNG writer writes for the same accumulation: the
+/// mean of the presented image area (egui's own rendering, screenshotted) against the mean of
+/// the 8-bit sRGB values `write_png` makes of the renderer's image, within 2/255 per channel.
+/// The display once handed egui an sRGB-decoding view, so the screen showed linear values as
+/// if they were display values (the back wall's centre at 99 instead of 168).
+#[test]
+fn the_presented_image_matches_the_png_writer() {
+    let mut h = harness(Algorithm::Pt);
+    wait_until(&mut h, "4 spp", |a| a.session().spp() >= 4);
+    h.get_by_label("Pause").click();
+    h.run_steps(3);
+    let image = h
+        .state()
+        .session()
+        .renderer()
+        .unwrap()
+        .read_image()
+        .unwrap();
+    let png_mean = image
+        .iter()
+        .map(|p| {
+            (0..3)
+                .map(|c| {
+                    let v = if p[c].is_finite() {
+                        p[c].clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    ((srgb_encode(v as f64) * 255.0 + 0.5) as u8) as f64
+                })
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / image.len() as f64;
+    let shown = image_area_mean(&mut h);
+    eprintln!("image area mean {shown:.2}, PNG writer {png_mean:.2} (sum of R, G and B)");
+    assert!(
+        (shown - png_mean).abs() <= 3.0 * 2.0,
+        "the screen shows {shown:.2} where the PNG has {png_mean:.2} (sum of R, G, B over 0..255)"
+    );
+}

@@ -1,6 +1,6 @@
-// intersect.wgsl: watertight ray–triangle intersection (Woop, Benthin & Wald, JCGT 2013),
-// the ray–box slab test, and robust ray-origin offsets (Wächter & Binder, Ray Tracing Gems
-// ch. 6). Tested against the f64 reference in src/scene/bvh.rs. Pure: no bindings.
+// intersect.wgsl: watertight ray–triangle intersection (Woop, Benthin & Wald, JCGT 2013)
+// and robust ray-origin offsets (Wächter & Binder, Ray Tracing Gems ch. 6); the wide-BVH
+// slab test is scene.wgsl's intersect_children. Tested against the f64 reference in src/scene/bvh.rs. Pure: no bindings.
 
 // Per-ray constants of the watertight test: the axis permutation and the shear.
 // The permutation is applied with selects rather than dynamic vector indexing: on SIMD
@@ -65,18 +65,6 @@ fn intersect_triangle(org: vec3<f32>, sh: RayShear, v0: vec3<f32>, v1: vec3<f32>
     }
     let inv_det = 1.0 / det;
     return vec3<f32>(t_scaled * inv_det, v * inv_det, w * inv_det);
-}
-
-// Slab test; returns the entry distance, or F32_MAX when the box is missed within t_max.
-fn intersect_aabb(org: vec3<f32>, inv_dir: vec3<f32>, bmin: vec3<f32>, bmax: vec3<f32>, t_max: f32) -> f32 {
-    let t0 = (bmin - org) * inv_dir;
-    let t1 = (bmax - org) * inv_dir;
-    let tmin = min(t0, t1);
-    let tmax = max(t0, t1);
-    let enter = max(max(tmin.x, tmin.y), max(tmin.z, 0.0));
-    // 1 + 2γ(3) widening keeps the test conservative in floating point (pbrt-v4 §6.8).
-    let exit = min(min(tmax.x, tmax.y), min(tmax.z, t_max)) * 1.0000004;
-    return select(F32_MAX, enter, enter <= exit);
 }
 
 // Moves p off the surface along the geometric normal n (pointing to the side the new ray

@@ -19,7 +19,8 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
 }
 
 // The slab test of all four children of n at once: each child's entry distance, or F32_MAX
-// where the ray misses its box within t_max (or the slot is empty). Widened as intersect_aabb.
+// where the ray misses its box within t_max (or the slot is empty). The exit distance is
+// widened by 1 + 2γ(3), so the test stays conservative in floating point (pbrt-v4 §6.8).
 fn intersect_children(n: WideNode, org: vec3<f32>, inv_dir: vec3<f32>, t_max: f32) -> vec4<f32> {
     let tx0 = (n.lo_x - org.x) * inv_dir.x;
     let tx1 = (n.hi_x - org.x) * inv_dir.x;

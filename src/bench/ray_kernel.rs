@@ -10,7 +10,7 @@
 
 use super::ray_sets::Ray;
 use crate::gpu::GpuContext;
-use crate::gpu::pipelines::{dispatch_size, storage_entry};
+use crate::gpu::pipelines::{buffer_entry, dispatch_size, storage_entry};
 use crate::gpu::readback::read_buffer;
 use crate::gpu::shaders::scene_modules;
 use crate::render::Renderer;
@@ -148,19 +148,13 @@ impl<'a> RayKernel<'a> {
         };
         let closest = answers("bench closest", 8 * u64::from(count));
         let occluded = answers("bench occluded", 4 * u64::from(count));
-        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-            wgpu::BindGroupEntry {
-                binding,
-                resource: buffer.as_entire_binding(),
-            }
-        }
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("bench rays io"),
             layout: &self.io_layout,
             entries: &[
-                entry(0, &ray_buffer),
-                entry(1, &closest),
-                entry(2, &occluded),
+                buffer_entry(0, &ray_buffer),
+                buffer_entry(1, &closest),
+                buffer_entry(2, &occluded),
             ],
         });
         Ok(GpuRaySet {

@@ -119,6 +119,14 @@ impl PassPipelines {
 
 /// Workgroup counts for `threads` invocations of a 64-wide kernel, folded into 2-D when the
 /// x dimension would exceed the adapter's limit (the shaders' flat_index undoes the fold).
+/// A bind-group entry binding the whole of `buffer`.
+pub fn buffer_entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry {
+        binding,
+        resource: buffer.as_entire_binding(),
+    }
+}
+
 pub fn dispatch_size(threads: u32, max_per_dim: u32) -> (u32, u32) {
     let groups = threads.div_ceil(64).max(1);
     let x = groups.min(max_per_dim);

@@ -16,7 +16,9 @@ use super::waves::{Wave, plan_waves};
 use crate::gpu::GpuContext;
 use crate::gpu::layout::{FrameParams, PathVertex};
 use crate::gpu::pipeline_cache::DiskPipelineCache;
-use crate::gpu::pipelines::{KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS};
+use crate::gpu::pipelines::{
+    KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, buffer_entry,
+};
 use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
@@ -310,13 +312,6 @@ pub(super) fn build_pipelines(
     pipelines
 }
 
-fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
-        binding,
-        resource: buffer.as_entire_binding(),
-    }
-}
-
 pub(super) fn scene_group(
     device: &wgpu::Device,
     pipelines: &PassPipelines,
@@ -335,15 +330,15 @@ pub(super) fn scene_group(
                     size: wgpu::BufferSize::new(params.size),
                 }),
             },
-            entry(1, &scene.bvh_nodes),
-            entry(2, &scene.tri_geometry),
-            entry(3, &scene.tri_normals),
-            entry(4, &scene.materials),
-            entry(5, &scene.lights),
-            entry(6, &scene.light_cdf),
-            entry(7, &scene.texture_data),
-            entry(8, &scene.tri_attributes),
-            entry(9, &scene.environment),
+            buffer_entry(1, &scene.bvh_nodes),
+            buffer_entry(2, &scene.tri_geometry),
+            buffer_entry(3, &scene.tri_normals),
+            buffer_entry(4, &scene.materials),
+            buffer_entry(5, &scene.lights),
+            buffer_entry(6, &scene.light_cdf),
+            buffer_entry(7, &scene.texture_data),
+            buffer_entry(8, &scene.tri_attributes),
+            buffer_entry(9, &scene.environment),
         ],
     })
 }
@@ -366,17 +361,17 @@ pub(super) fn state_group(
         label: Some("path state"),
         layout: &pipelines.state_layout,
         entries: &[
-            entry(0, eye_vertices),
-            entry(1, eye_lengths),
-            entry(2, contributions),
-            entry(3, &s.accumulation),
-            entry(4, &s.counters),
-            entry(5, light_vertices),
-            entry(6, light_lengths),
-            entry(7, eye_image),
-            entry(8, &s.splats),
-            entry(9, &s.strategy_means),
-            entry(10, blocks),
+            buffer_entry(0, eye_vertices),
+            buffer_entry(1, eye_lengths),
+            buffer_entry(2, contributions),
+            buffer_entry(3, &s.accumulation),
+            buffer_entry(4, &s.counters),
+            buffer_entry(5, light_vertices),
+            buffer_entry(6, light_lengths),
+            buffer_entry(7, eye_image),
+            buffer_entry(8, &s.splats),
+            buffer_entry(9, &s.strategy_means),
+            buffer_entry(10, blocks),
         ],
     })
 }

@@ -1,5 +1,5 @@
-//! Bounding volume hierarchy over triangles, built on the CPU for a stack-based traversal in
-//! a WGSL compute shader, and an f64 reference traversal used by the tests.
+//! Bounding volume hierarchy over triangles, built on the CPU (the GPU traverses its 4-wide
+//! collapse, `bvh_wide.rs`), and an f64 reference traversal used by the tests.
 //!
 //! # Layout
 //!
@@ -98,9 +98,8 @@ pub struct Bvh {
     pub leaf_count: u32,
 }
 
-/// Size of the WGSL traversal stack. The builder guarantees `depth <= MAX_DEPTH`, and the
-/// traversal (which pushes at most one node per level) never holds more than
-/// `MAX_DEPTH - 1` entries.
+/// The deepest tree the builder makes: it guarantees `depth <= MAX_DEPTH`, which is what lets
+/// the wide collapse keep every GPU traversal within `bvh_wide::TRAVERSAL_STACK` entries.
 pub const MAX_DEPTH: u32 = 64;
 
 /// SAH cost of traversing an interior node (relative to one triangle test).

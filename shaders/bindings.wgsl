@@ -19,7 +19,7 @@ struct WideNode {
 @group(0) @binding(0) var<uniform> params: FrameParams;
 @group(0) @binding(1) var<storage, read> bvh_nodes: array<WideNode>;
 // Three vec4 per triangle in BVH order: v0 (w = bitcast material), v1 (w = bitcast light
-// index or INVALID), v2 (w unused).
+// index or INVALID), v2 (w = the ray-offset scales, offset_scale_decode in intersect.wgsl).
 @group(0) @binding(2) var<storage, read> tri_geometry: array<vec4<f32>>;
 // Per triangle: the octahedral-encoded vertex normals n0, n1, n2 (w unused).
 @group(0) @binding(3) var<storage, read> tri_normals: array<vec4<u32>>;

@@ -67,11 +67,21 @@ fn intersect_triangle(org: vec3<f32>, sh: RayShear, v0: vec3<f32>, v1: vec3<f32>
     return vec3<f32>(t_scaled * inv_det, v * inv_det, w * inv_det);
 }
 
+// A triangle's ray-offset scales s (powers of two, per coordinate) from the word packed by
+// src/scene/ray_offset.rs: the size of its vertices' coordinates, which bounds the rounding
+// error of a point interpolated on it.
+fn offset_scale_decode(bits: u32) -> vec3<f32> {
+    return bitcast<vec3<f32>>((vec3<u32>(bits) >> vec3<u32>(0u, 8u, 16u) & vec3<u32>(0xffu)) << vec3<u32>(23u));
+}
+
 // Moves p off the surface along the geometric normal n (pointing to the side the new ray
-// leaves from) by a few ulps of p, so the ray cannot re-hit the surface it starts on.
-fn offset_ray_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+// leaves from), so the ray cannot re-hit the surface it starts on: 16 ulps per coordinate
+// (Wächter and Binder, Ray Tracing Gems ch. 6), or s/65536 where |p| < s/32, with s the
+// scales of p's triangle, so that the offset follows the scene's scale (src/scene/ray_offset.rs
+// is the CPU twin and says why).
+fn offset_ray_origin(p: vec3<f32>, n: vec3<f32>, scale: vec3<f32>) -> vec3<f32> {
     let of_i = vec3<i32>(16.0 * n);
     let p_i = bitcast<vec3<f32>>(bitcast<vec3<i32>>(p) + select(of_i, -of_i, p < vec3<f32>(0.0)));
-    let near_origin = abs(p) < vec3<f32>(1.0 / 32.0);
-    return select(p_i, p + (1.0 / 65536.0) * n, near_origin);
+    let near_origin = abs(p) < scale * (1.0 / 32.0);
+    return select(p_i, p + (scale * (1.0 / 65536.0)) * n, near_origin);
 }

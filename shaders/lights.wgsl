@@ -48,13 +48,15 @@ struct AreaPoint {
     n: vec3<f32>,
     b: vec2<f32>,       // barycentrics (b1, b2) of p
     radiance: vec3<f32>,
+    offset_scale: vec3<f32>, // the triangle's ray-offset scales (offset_ray_origin)
 }
 
 fn area_light_point(light: Light, u: vec2<f32>) -> AreaPoint {
     let t = light.triangle;
     let v0 = tri_geometry[3u * t].xyz;
     let v1 = tri_geometry[3u * t + 1u].xyz;
-    let v2 = tri_geometry[3u * t + 2u].xyz;
+    let g2 = tri_geometry[3u * t + 2u];
+    let v2 = g2.xyz;
     let b = square_to_triangle(u);
     // An emissive texture varies the radiance over the triangle; the pick probability is
     // proportional to the textured power (src/scene/lights.rs), the point stays uniform.
@@ -62,7 +64,8 @@ fn area_light_point(light: Light, u: vec2<f32>) -> AreaPoint {
     if HAS_TEXTURES || HAS_ALPHA {
         radiance = emission_sampled_at(triangle_material(t), t, b);
     }
-    return AreaPoint((1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2, normalize(cross(v1 - v0, v2 - v0)), b, radiance);
+    return AreaPoint((1.0 - b.x - b.y) * v0 + b.x * v1 + b.y * v2, normalize(cross(v1 - v0, v2 - v0)), b, radiance,
+        offset_scale_decode(bitcast<u32>(g2.w)));
 }
 
 // Samples a light (chosen by power) as seen from p. u.x picks the light, u.yz the point.
@@ -91,7 +94,7 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
                     return light_sample_none();
                 }
                 let pdf = pick * dist2 / (light.position.w * abs(cos_l));
-                let q_off = offset_ray_origin(q, select(-n, n, cos_l > 0.0));
+                let q_off = offset_ray_origin(q, select(-n, n, cos_l > 0.0), point.offset_scale);
                 let ratio = area_emission_pdf_dir(light.double_sided, cos_l) / dist2;
                 return LightSample(wi, dist, q_off, point.radiance, pdf, false, ratio);
             }
@@ -226,7 +229,7 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
                 let direct_pdf_a = pick / light.position.w;
                 let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(light.double_sided, local.z);
                 e.dir = to_world(frame_from_normal(side * n), local);
-                e.origin = offset_ray_origin(q, side * n);
+                e.origin = offset_ray_origin(q, side * n, point.offset_scale);
                 e.beta = point.radiance * (local.z / emission_pdf_w);
                 e.mis = mis_light_start(direct_pdf_a, emission_pdf_w, local.z, false, h);
                 e.point = q;

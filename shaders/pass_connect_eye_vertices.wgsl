@@ -70,7 +70,7 @@ fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pi
     if max3(f) <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let org = offset_ray_origin(b.p, connection_offset_normal(b, cos_g));
+    let org = offset_ray_origin(b.p, connection_offset_normal(b, cos_g), b.offset_scale);
     var occluded: bool;
     if ls.dist >= F32_MAX {
         occluded = trace_occluded(org, ls.wi, F32_MAX);
@@ -151,8 +151,8 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     if u >= q {
         return vec3<f32>(0.0);
     }
-    let org = offset_ray_origin(e.p, connection_offset_normal(e, cos_e));
-    let target_p = offset_ray_origin(l.p, connection_offset_normal(l, cos_l));
+    let org = offset_ray_origin(e.p, connection_offset_normal(e, cos_e), e.offset_scale);
+    let target_p = offset_ray_origin(l.p, connection_offset_normal(l, cos_l), l.offset_scale);
     let seg = target_p - org;
     let seg_len = length(seg);
     shadow_rays += 1u;

@@ -63,7 +63,7 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     if max3(unweighted) <= 0.0 {
         return;
     }
-    let org = offset_ray_origin(p, side * ng);
+    let org = offset_ray_origin(p, side * ng, triangle_offset_scale(tri));
     let seg = params.cam_origin.xyz - org;
     let seg_len = length(seg);
     atomicAdd(&counters[COUNTER_RAYS_SPLAT], 1u);

@@ -61,7 +61,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
             break;
         }
 
-        let sc = scatter(m, sp.p, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_RADIANCE, mis_state, h);
+        let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_RADIANCE, mis_state, h);
         if !sc.valid {
             break;
         }

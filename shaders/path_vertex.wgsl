@@ -14,6 +14,7 @@ struct VertexBsdf {
     front: bool,        // wo is on the geometric front side
     side: f32,          // +1 or −1: the side of ng that wo is on
     frame: Frame,       // shading frame with z = side·ns
+    offset_scale: vec3<f32>, // the triangle's ray-offset scales (offset_ray_origin)
 }
 
 // A stored vertex keeps its triangle (position.w) and its barycentrics (normals.z, as
@@ -33,7 +34,9 @@ fn vertex_bsdf(v: PathVertex) -> VertexBsdf {
     let wo = v.wo.xyz;
     let front = dot(wo, ng) > 0.0;
     let side = select(-1.0, 1.0, front);
-    return VertexBsdf(vertex_material(v), v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns));
+    let tri = bitcast<u32>(v.position.w);
+    return VertexBsdf(vertex_material(v), v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns),
+        triangle_offset_scale(tri));
 }
 
 // Whether a connection may leave vertex b in a direction with geometric cosine cos_g (against

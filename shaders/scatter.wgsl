@@ -11,12 +11,13 @@ struct Scatter {
     // η of a sampled refraction, 1 otherwise (Russian roulette undoes the 1/η² of radiance).
     eta: f32,
     mis: MisState,
-    // Where the next ray starts: p offset to the side wi leaves from.
+    // Where the next ray starts: p offset to the side wi leaves from (offset_scale: p's
+    // triangle's, offset_ray_origin in intersect.wgsl).
     next_origin: vec3<f32>,
     valid: bool,
 }
 
-fn scatter(m: Material, p: vec3<f32>, ns: vec3<f32>, ng: vec3<f32>, wo: vec3<f32>, u: vec3<f32>, mode: u32, state: MisState, h: u32) -> Scatter {
+fn scatter(m: Material, p: vec3<f32>, offset_scale: vec3<f32>, ns: vec3<f32>, ng: vec3<f32>, wo: vec3<f32>, u: vec3<f32>, mode: u32, state: MisState, h: u32) -> Scatter {
     var r = Scatter(vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0), 1.0, state, p, false);
     let front = dot(wo, ng) > 0.0;
     let side = select(-1.0, 1.0, front);
@@ -42,7 +43,7 @@ fn scatter(m: Material, p: vec3<f32>, ns: vec3<f32>, ng: vec3<f32>, wo: vec3<f32
     r.wi = wi;
     r.eta = s.eta;
     r.mis = mis_after_scatter(state, s.pdf, pdf_rev, abs(wi_side), h);
-    r.next_origin = offset_ray_origin(p, select(-ng, ng, wi_side * side > 0.0));
+    r.next_origin = offset_ray_origin(p, select(-ng, ng, wi_side * side > 0.0), offset_scale);
     r.valid = true;
     return r;
 }

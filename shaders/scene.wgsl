@@ -142,6 +142,7 @@ struct SurfacePoint {
     light: u32,         // area-light index of the triangle, or INVALID
     area: f32,
     b: vec2<f32>,       // barycentrics (b1, b2) of p, for textures
+    offset_scale: vec3<f32>, // the triangle's ray-offset scales (offset_ray_origin)
 }
 
 fn surface_at(hit: Hit) -> SurfacePoint {
@@ -164,7 +165,13 @@ fn surface_at(hit: Hit) -> SurfacePoint {
         ns = normal_mapped(material, hit.tri, b, ns);
     }
     ns = select(-ns, ns, dot(ns, ng) >= 0.0);
-    return SurfacePoint(p, ng, ns, material, bitcast<u32>(g1.w), 0.5 * len, b);
+    return SurfacePoint(p, ng, ns, material, bitcast<u32>(g1.w), 0.5 * len, b,
+        offset_scale_decode(bitcast<u32>(g2.w)));
+}
+
+// The ray-offset scales of triangle `tri` (offset_ray_origin in intersect.wgsl).
+fn triangle_offset_scale(tri: u32) -> vec3<f32> {
+    return offset_scale_decode(bitcast<u32>(tri_geometry[3u * tri + 2u].w));
 }
 
 // The material index of triangle `tri`.

@@ -11,7 +11,8 @@
 //!   [`crate::render::camera::set_camera`]), `t_max` = `f32::MAX`.
 //! * **diffuse**: from each primary hit, a cosine-distributed direction about the geometric
 //!   normal on the side the primary ray came from, the origin moved off the surface as
-//!   `offset_ray_origin` in `shaders/intersect.wgsl` does, `t_max` = `f32::MAX`.
+//!   `offset_ray_origin` in `shaders/intersect.wgsl` does (the scale of the hit triangle, as
+//!   [`crate::scene::ray_offset`]), `t_max` = `f32::MAX`.
 //! * **shadow**: from the same offset origin to a point on a light: uniform over the total
 //!   area of the emissive triangles (a triangle picked by area, then a uniform point on it);
 //!   in a scene without area lights, a punctual light picked uniformly (towards a
@@ -22,6 +23,7 @@
 use crate::render::camera::set_camera;
 use crate::scene::bvh::Bvh;
 use crate::scene::lights::{LightKind, LightSet};
+use crate::scene::ray_offset::{offset_ray_origin, offset_scale_bits, offset_scale_decode};
 use crate::scene::{PunctualLight, Scene};
 use glam::{DVec3, Vec3};
 
@@ -181,7 +183,8 @@ fn trace_pixel(
         return;
     }
     let n = if primary.dir().dot(ng) < 0.0 { ng } else { -ng };
-    let origin = offset_ray_origin(p, n);
+    let scale = offset_scale_decode(offset_scale_bits([a, b, c].map(|v| v.as_vec3())));
+    let origin = offset_ray_origin(p, n, scale);
 
     let mut rng = Rng::new(opts.seed, 1, k);
     let local = square_to_cosine_hemisphere([rng.unit(), rng.unit()]);
@@ -321,27 +324,6 @@ fn to_point(origin: Vec3, q: Vec3) -> Option<(Vec3, f32)> {
     (dist > 0.0 && dist.is_finite()).then(|| (d / dist, dist * (1.0 - SHADOW_EPSILON)))
 }
 
-/// `offset_ray_origin` of shaders/intersect.wgsl: p moved a few ulps along n (Wächter and
-/// Binder, Ray Tracing Gems ch. 6).
-pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
-    let mut out = [0.0f32; 3];
-    for i in 0..3 {
-        let of = (16.0 * n[i]) as i32;
-        let bits = p[i].to_bits() as i32;
-        let moved = f32::from_bits(if p[i] < 0.0 {
-            bits.wrapping_sub(of)
-        } else {
-            bits.wrapping_add(of)
-        } as u32);
-        out[i] = if p[i].abs() < 1.0 / 32.0 {
-            p[i] + (1.0 / 65536.0) * n[i]
-        } else {
-            moved
-        };
-    }
-    Vec3::from_array(out)
-}
-
 /// `frame_from_normal` of common.wgsl (Duff et al. 2017): tangent and bitangent of unit n.
 fn frame_from_normal(n: Vec3) -> (Vec3, Vec3) {
     let s = if n.z >= 0.0 { 1.0 } else { -1.0 };
@@ -440,17 +422,6 @@ mod tests {
         }
         for r in &a.shadow {
             assert!(r.t_max > 0.0 && r.t_max < f32::MAX);
-        }
-    }
-
-    #[test]
-    fn offset_moves_points_off_the_surface_on_the_normal_side() {
-        let n = Vec3::new(0.0, 1.0, 0.0);
-        for p in [Vec3::new(0.3, -0.7, 2.0), Vec3::new(-5.0, 5.0, 0.001)] {
-            let q = offset_ray_origin(p, n);
-            assert!(q.y > p.y && q.x == p.x && q.z == p.z, "{p} -> {q}");
-            let q = offset_ray_origin(p, -n);
-            assert!(q.y < p.y, "{p} -> {q}");
         }
     }
 }

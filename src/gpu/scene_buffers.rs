@@ -9,6 +9,7 @@ use crate::scene::bvh::Bvh;
 use crate::scene::bvh_wide::{WideBvh, WideNode};
 use crate::scene::lights::{LightKind, LightSet, scene_sphere};
 use crate::scene::limits::{SizeLimits, SizeNeed, check_scene_size};
+use crate::scene::ray_offset::offset_scale_bits;
 use crate::scene::{AlphaMode, BsdfKind, PunctualLight, Scene};
 use anyhow::{Result, bail};
 use wgpu::util::DeviceExt;
@@ -235,7 +236,11 @@ impl SceneBuffers {
                 b.extend(f32::from_bits(light_of_triangle[orig as usize]))
                     .to_array(),
             );
-            geometry.push(c.extend(0.0).to_array());
+            // The word left: the triangle's ray-offset scales (scene/ray_offset.rs).
+            geometry.push(
+                c.extend(f32::from_bits(offset_scale_bits([a, b, c])))
+                    .to_array(),
+            );
             let [na, nb, nc] = t.indices.map(|i| oct_encode(scene.normals[i as usize]));
             normals.push([na, nb, nc, 0]);
         }

@@ -15,6 +15,7 @@ pub mod gltf_import;
 mod gltf_uris;
 pub mod lights;
 pub mod limits;
+pub mod ray_offset;
 mod ray_triangle;
 pub mod sky;
 pub mod textures;

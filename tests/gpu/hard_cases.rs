@@ -104,7 +104,7 @@ pub fn away_from_projection(scene: &Scene, size: u32, centre: Vec3, radius: f32)
 
 /// Scales positions and the camera by `scale` about the origin, then moves everything by
 /// `offset`.
-fn transformed(scene: &Scene, scale: f32, offset: Vec3) -> Scene {
+pub fn transformed(scene: &Scene, scale: f32, offset: Vec3) -> Scene {
     let mut s = scene.clone();
     let m = Mat4::from_translation(offset) * Mat4::from_scale(Vec3::splat(scale));
     for p in &mut s.positions {

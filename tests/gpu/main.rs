@@ -16,6 +16,7 @@ mod furnace;
 mod hard_cases;
 mod hard_cases_geometry;
 mod hard_cases_numeric;
+mod hard_cases_scale;
 mod memory;
 mod mis;
 mod render;

@@ -40,20 +40,15 @@ fn aces(x: vec3<f32>) -> vec3<f32> {
     return (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
 }
 
+// Branchless: every curve is evaluated and the chosen one selected (see display() on why the
+// pass avoids branches).
 fn tonemap(c: vec3<f32>, op: u32) -> vec3<f32> {
-    switch op {
-        case TONEMAP_ACES: {
-            return clamp(aces(c), vec3<f32>(0.0), vec3<f32>(1.0));
-        }
-        case TONEMAP_REINHARD: {
-            // On luminance, so hues keep their ratios.
-            let l = dot(c, vec3<f32>(0.2126, 0.7152, 0.0722));
-            return clamp(c / (1.0 + l), vec3<f32>(0.0), vec3<f32>(1.0));
-        }
-        default: {
-            return clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-        }
-    }
+    let clamped = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let filmic = clamp(aces(c), vec3<f32>(0.0), vec3<f32>(1.0));
+    // Reinhard on luminance, so hues keep their ratios.
+    let l = dot(c, vec3<f32>(0.2126, 0.7152, 0.0722));
+    let reinhard = clamp(c / (1.0 + l), vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(select(clamped, reinhard, op == TONEMAP_REINHARD), filmic, op == TONEMAP_ACES);
 }
 
 @compute @workgroup_size(8, 8)
@@ -65,20 +60,20 @@ fn display(@builtin(global_invocation_id) gid: vec3<u32>) {
     let cell = dp.width + dp.gap;
     let tile = gid.x / cell;
     let x = gid.x % cell;
-    var c = vec3<f32>(0.0);
-    if x < dp.width && tile < dp.tiles && gid.y < dp.height {
-        let pixel = gid.y * dp.width + x;
-        if dp.source == 0u {
-            c = image[pixel].rgb;
-        } else {
-            let region = dp.first_region + tile * dp.region_stride;
-            c = strategy_means[region * dp.width * dp.height + pixel].rgb;
-        }
-        c = c * dp.exposure;
-        // NaN fails every comparison: it shows black, like a negative value.
-        c = select(vec3<f32>(0.0), c, c > vec3<f32>(0.0));
-        c = tonemap(c, dp.tonemapper);
-    }
+    let inside = x < dp.width && tile < dp.tiles && gid.y < dp.height;
+    // No branches: both sources are read for every pixel, at clamped indices, and the result
+    // is selected, as is the tonemapper's curve. With the reads and a switch over the
+    // tonemappers in branches, each dispatch grew the process by about 250 KiB on Mesa 22.3's
+    // lavapipe (2 MiB/s in the viewer at 64², issue 15, docs/soak.md); this form does not.
+    let pixel = gid.y * dp.width + x;
+    let region = dp.first_region + tile * dp.region_stride;
+    let from_image = image[min(pixel, arrayLength(&image) - 1u)].rgb;
+    let from_regions = strategy_means[min(region * dp.width * dp.height + pixel, arrayLength(&strategy_means) - 1u)].rgb;
+    var c = select(select(from_regions, from_image, dp.source == 0u), vec3<f32>(0.0), !inside);
+    c = c * dp.exposure;
+    // NaN fails every comparison: it shows black, like a negative value.
+    c = select(vec3<f32>(0.0), c, c > vec3<f32>(0.0));
+    c = tonemap(c, dp.tonemapper);
     let encoded = vec3<f32>(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));
     textureStore(out_texture, vec2<i32>(gid.xy), vec4<f32>(encoded, 1.0));
 }

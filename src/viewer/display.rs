@@ -232,6 +232,17 @@ pub struct DisplayPass {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
+    /// The bind group of the last run and what it binds, made again only when the renderer
+    /// or the target changes (not once per iteration).
+    group: Option<(BoundResources, wgpu::BindGroup)>,
+}
+
+/// The resources a display bind group refers to (wgpu handles compare by identity).
+#[derive(PartialEq)]
+struct BoundResources {
+    image: wgpu::Buffer,
+    strategy_means: wgpu::Buffer,
+    target: wgpu::TextureView,
 }
 
 impl DisplayPass {
@@ -300,6 +311,7 @@ impl DisplayPass {
             pipeline,
             layout,
             params,
+            group: None,
         }
     }
 
@@ -307,7 +319,7 @@ impl DisplayPass {
     /// be `layout.size()`), exposed by `exposure_ev` stops, and submits it.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
-        &self,
+        &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         image: &wgpu::Buffer,
@@ -331,28 +343,37 @@ impl DisplayPass {
             pad: [0.0; 3],
         };
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("viewer display"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: image.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: strategy_means.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&target.storage_view),
-                },
-            ],
-        });
+        let bound = BoundResources {
+            image: image.clone(),
+            strategy_means: strategy_means.clone(),
+            target: target.storage_view.clone(),
+        };
+        if self.group.as_ref().is_none_or(|(b, _)| *b != bound) {
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("viewer display"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.params.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: image.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: strategy_means.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&target.storage_view),
+                    },
+                ],
+            });
+            self.group = Some((bound, group));
+        }
+        let group = &self.group.as_ref().expect("made above").1;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("viewer display"),
         });
@@ -362,7 +383,7 @@ impl DisplayPass {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &group, &[]);
+            pass.set_bind_group(0, group, &[]);
             pass.dispatch_workgroups(target.size.0.div_ceil(8), target.size.1.div_ceil(8), 1);
         }
         queue.submit([encoder.finish()]);

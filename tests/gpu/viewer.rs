@@ -317,10 +317,10 @@ fn the_display_pass_matches_its_f64_reference() {
         .collect();
     let strategies = storage(&regions);
     let device = &ctx().device;
-    let pass = DisplayPass::new(device);
+    let mut pass = DisplayPass::new(device);
     let to_byte = |v: f64| (srgb_encode(v) * 255.0) as f32;
     // Runs the pass over `layout` into a fresh target and reads the texture back.
-    let display = |layout: &Layout, tonemapper: Tonemapper, ev: f32| {
+    let mut display = |layout: &Layout, tonemapper: Tonemapper, ev: f32| {
         let target = DisplayTarget::new(device, layout.size());
         pass.run(
             device,

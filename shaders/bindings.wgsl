@@ -25,8 +25,9 @@ struct WideNode {
 @group(0) @binding(3) var<storage, read> tri_normals: array<vec4<u32>>;
 @group(0) @binding(4) var<storage, read> materials: array<PackedMaterial>;
 @group(0) @binding(5) var<storage, read> lights: array<Light>;
-// Cumulative pick probabilities: light_cdf[i] = Σ_{j<i} p_j, light_cdf[n] = 1.
-@group(0) @binding(6) var<storage, read> light_cdf: array<f32>;
+// The lights' alias table (src/scene/light_alias.rs): column i is light i with probability
+// bitcast<f32>(x) and light y otherwise.
+@group(0) @binding(6) var<storage, read> light_alias: array<vec2<u32>>;
 // Textures (src/gpu/texture_buffers.rs has the layout): material texture slots, texture
 // headers and RGBA8 texels, one u32 each; and per triangle in BVH order the interpolated
 // vertex attributes (texture coordinates, colours, tangents). One-word dummies in scenes

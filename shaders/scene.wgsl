@@ -179,17 +179,11 @@ fn triangle_material(tri: u32) -> u32 {
     return bitcast<u32>(tri_geometry[3u * tri].w);
 }
 
-// Index i with light_cdf[i] <= u < light_cdf[i + 1].
+// The light that u in [0, 1) picks, with its pick probability (lights[i].radiance.w), in
+// O(1): column ⌊u·n⌋ of the alias table, then its light or its alias by the fraction.
 fn pick_light(u: f32) -> u32 {
-    var lo = 0u;
-    var hi = params.light_count;
-    while lo + 1u < hi {
-        let mid = (lo + hi) / 2u;
-        if light_cdf[mid] <= u {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    return lo;
+    let x = u * f32(params.light_count);
+    let i = min(u32(x), params.light_count - 1u);
+    let column = light_alias[i];
+    return select(column.y, i, x - f32(i) < bitcast<f32>(column.x));
 }

@@ -7,6 +7,7 @@ use super::layout::{GpuLight, GpuMaterial};
 use super::texture_buffers;
 use crate::scene::bvh::Bvh;
 use crate::scene::bvh_wide::{WideBvh, WideNode};
+use crate::scene::light_alias::AliasEntry;
 use crate::scene::lights::{LightKind, LightSet, scene_sphere};
 use crate::scene::limits::{SizeLimits, SizeNeed, check_scene_size};
 use crate::scene::ray_offset::offset_scale_bits;
@@ -20,7 +21,7 @@ pub struct SceneBuffers {
     pub tri_normals: wgpu::Buffer,
     pub materials: wgpu::Buffer,
     pub lights: wgpu::Buffer,
-    pub light_cdf: wgpu::Buffer,
+    pub light_alias: wgpu::Buffer,
     pub texture_data: wgpu::Buffer,
     pub tri_attributes: wgpu::Buffer,
     /// Binding 9: the environment map and its CDFs, or one 0 without a map.
@@ -189,7 +190,7 @@ impl SceneBuffers {
                 size(size_of::<GpuMaterial>()),
             ),
             SizeNeed::new("lights", lights, size(size_of::<GpuLight>())),
-            SizeNeed::new("light_cdf", lights + 1, size(size_of::<f32>())),
+            SizeNeed::new("light_alias", lights, size(size_of::<AliasEntry>())),
             SizeNeed::new(
                 "environment",
                 scene.environment.as_ref().map_or(1, |e| {
@@ -246,12 +247,15 @@ impl SceneBuffers {
         }
         let materials: Vec<GpuMaterial> = scene.materials.iter().map(gpu_material).collect();
         let mut lights = gpu_lights(scene, set, &bvh_position);
-        let mut cdf = set.cdf();
+        let mut alias = set.alias_table().entries;
         let light_count = lights.len() as u32;
         // Bindings may not be empty: pad with one inert entry.
         if lights.is_empty() {
             lights.push(bytemuck::Zeroable::zeroed());
-            cdf = vec![0.0, 1.0];
+            alias = vec![AliasEntry {
+                threshold: 1.0,
+                alias: 0,
+            }];
         }
         let limit = device.limits().max_storage_buffer_binding_size;
         let storage = wgpu::BufferUsages::STORAGE;
@@ -280,7 +284,7 @@ impl SceneBuffers {
             tri_normals: make("tri_normals", bytemuck::cast_slice(&normals))?,
             materials: make("materials", bytemuck::cast_slice(&materials))?,
             lights: make("lights", bytemuck::cast_slice(&lights))?,
-            light_cdf: make("light_cdf", bytemuck::cast_slice(&cdf))?,
+            light_alias: make("light_alias", bytemuck::cast_slice(&alias))?,
             texture_data: make(
                 "texture_data",
                 bytemuck::cast_slice(&texture_buffers::texture_data(scene)),

@@ -335,7 +335,7 @@ pub(super) fn scene_group(
             buffer_entry(3, &scene.tri_normals),
             buffer_entry(4, &scene.materials),
             buffer_entry(5, &scene.lights),
-            buffer_entry(6, &scene.light_cdf),
+            buffer_entry(6, &scene.light_alias),
             buffer_entry(7, &scene.texture_data),
             buffer_entry(8, &scene.tri_attributes),
             buffer_entry(9, &scene.environment),

@@ -111,9 +111,15 @@ pub fn validate_scene(s: &Scene) -> Result<(), String> {
     if !set.lights.is_empty() && (sum - 1.0).abs() > 1e-4 {
         return Err(format!("light pick probabilities sum to {sum}"));
     }
-    let cdf = set.cdf();
-    if cdf.iter().any(|p| !p.is_finite()) || cdf.windows(2).any(|w| w[1] < w[0]) {
-        return Err(format!("the light CDF is not a CDF: {cdf:?}"));
+    let picked = set.alias_table().probabilities();
+    if picked
+        .iter()
+        .zip(&set.lights)
+        .any(|(q, l)| (q - f64::from(l.pick_probability)).abs() > 1e-5 || q.is_nan())
+    {
+        return Err(format!(
+            "the light alias table does not pick by probability: {picked:?}"
+        ));
     }
     if s.triangles.len() <= MAX_BVH_TRIANGLES {
         let tris: Vec<_> = (0..s.triangles.len())

@@ -2,6 +2,7 @@
 //! constant background, each with the power used to pick it (DESIGN.md, "Lights").
 //! Zero-area and zero-power emitters are left out of the distribution.
 
+use super::light_alias::AliasTable;
 use super::{PunctualLight, Scene};
 use glam::Vec3;
 
@@ -187,19 +188,10 @@ impl LightSet {
         }
     }
 
-    /// Cumulative pick probabilities, n + 1 entries, starting at 0 and ending at exactly 1.
-    pub fn cdf(&self) -> Vec<f32> {
-        let mut cdf = Vec::with_capacity(self.lights.len() + 1);
-        let mut acc = 0.0f64;
-        cdf.push(0.0);
-        for l in &self.lights {
-            acc += l.pick_probability as f64;
-            cdf.push(acc as f32);
-        }
-        if let Some(last) = cdf.last_mut() {
-            *last = 1.0;
-        }
-        cdf
+    /// The alias table that picks light i with its `pick_probability` in O(1).
+    pub fn alias_table(&self) -> AliasTable {
+        let p: Vec<f32> = self.lights.iter().map(|l| l.pick_probability).collect();
+        AliasTable::build(&p)
     }
 }
 
@@ -232,6 +224,9 @@ mod tests {
             brightest > 0.9,
             "the bright point light should take most picks: {brightest}"
         );
-        assert_eq!(*set.cdf().last().unwrap(), 1.0);
+        let picked = set.alias_table().probabilities();
+        for (l, q) in set.lights.iter().zip(&picked) {
+            assert!((f64::from(l.pick_probability) - q).abs() < 1e-6);
+        }
     }
 }

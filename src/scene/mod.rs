@@ -13,6 +13,7 @@ pub mod fuzz_oracle;
 mod gltf_data;
 pub mod gltf_import;
 mod gltf_uris;
+pub mod light_alias;
 pub mod lights;
 pub mod limits;
 pub mod ray_offset;

@@ -17,6 +17,7 @@ mod hard_cases;
 mod hard_cases_geometry;
 mod hard_cases_numeric;
 mod hard_cases_scale;
+mod many_lights;
 mod memory;
 mod mis;
 mod render;

@@ -62,6 +62,20 @@ pub struct RenderArgs {
     /// Kernels specialised to the scene's BSDF and light kinds, or the full ones.
     #[arg(long, value_enum, default_value_t = KernelFeatures::Scene)]
     pub features: KernelFeatures,
+    /// Copy the image back from the GPU this often (seconds), so that if the GPU device is
+    /// lost (a driver reset) the last copy is written; 0: after every submission.
+    #[arg(long, default_value_t = 10.0)]
+    pub checkpoint_seconds: f64,
+    /// For tests: destroy the GPU device once this many spp are done, as a driver reset would.
+    #[arg(long, hide = true)]
+    pub lose_device_after_spp: Option<u32>,
+}
+
+/// The image as last copied back from the GPU.
+struct Checkpoint {
+    image: Vec<[f32; 4]>,
+    spp: u32,
+    taken: Instant,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -110,6 +124,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if args.spp == Some(0) {
         bail!("--spp must be at least 1");
     }
+    if !(args.checkpoint_seconds >= 0.0) {
+        bail!("--checkpoint-seconds must be 0 or more");
+    }
     // Installed first, so Ctrl-C during setup also stops cleanly.
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -152,6 +169,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let start = Instant::now();
     let mut batch = 1u32;
     let mut seconds_per_iteration = 0.0f64;
+    let checkpoint_every = Duration::from_secs_f64(args.checkpoint_seconds);
+    let mut checkpoint: Option<Checkpoint> = None;
+    let mut failure: Option<anyhow::Error> = None;
     while renderer.samples() < target_spp && !stop.load(Ordering::SeqCst) {
         let elapsed = start.elapsed();
         if let Some(b) = budget {
@@ -165,8 +185,36 @@ pub fn run(args: RenderArgs) -> Result<()> {
         }
         batch = batch.min(target_spp - renderer.samples());
         let t0 = Instant::now();
-        renderer.render(batch)?;
+        if let Err(e) = renderer.render(batch) {
+            failure = Some(e);
+            break;
+        }
         seconds_per_iteration = t0.elapsed().as_secs_f64() / batch as f64;
+        if checkpoint
+            .as_ref()
+            .is_none_or(|c| c.taken.elapsed() >= checkpoint_every)
+        {
+            match renderer.read_image() {
+                Ok(image) => {
+                    checkpoint = Some(Checkpoint {
+                        image,
+                        spp: renderer.samples(),
+                        taken: Instant::now(),
+                    })
+                }
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            }
+        }
+        if args
+            .lose_device_after_spp
+            .is_some_and(|n| renderer.samples() >= n)
+        {
+            log::warn!("--lose-device-after-spp: destroying the GPU device");
+            ctx.device.destroy();
+        }
         // Aim at about a quarter second per submission: responsive Ctrl-C and progress.
         batch =
             ((0.25 / seconds_per_iteration) as u32).clamp(1, renderer.max_iterations_per_submit());
@@ -188,11 +236,18 @@ pub fn run(args: RenderArgs) -> Result<()> {
         );
     }
 
-    let spp = renderer.samples();
+    let final_image = match failure {
+        None => renderer.read_image(),
+        Some(e) => Err(e),
+    };
+    let (spp, image) = match final_image {
+        Ok(image) => (renderer.samples(), image),
+        Err(e) => return write_checkpoint(&args, &scene.name, checkpoint, e),
+    };
     if spp == 0 {
         bail!("interrupted before the first sample was rendered; nothing was written");
     }
-    let image = ImageRgb::from_rgba(args.width, args.height, &renderer.read_image()?);
+    let image = ImageRgb::from_rgba(args.width, args.height, &image);
     let counters = renderer.counters();
     if counters.non_finite > 0 {
         log::warn!("{} non-finite samples were discarded", counters.non_finite);
@@ -260,6 +315,44 @@ pub fn run(args: RenderArgs) -> Result<()> {
         std::fs::write(path, json).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+/// After a failure mid-render (the device lost, a GPU error): writes the last checkpoint to
+/// the outputs, if there is one, and returns the failure, so that the exit code is non-zero.
+fn write_checkpoint(
+    args: &RenderArgs,
+    scene: &str,
+    checkpoint: Option<Checkpoint>,
+    failure: anyhow::Error,
+) -> Result<()> {
+    let Some(c) = checkpoint else {
+        return Err(failure.context(
+            "rendering failed before the first image was copied back; nothing was written",
+        ));
+    };
+    let image = ImageRgb::from_rgba(args.width, args.height, &c.image);
+    let meta = RenderMetadata {
+        spp: c.spp,
+        seed: args.seed,
+        algorithm: args.algo.name().to_string(),
+        scene: scene.to_string(),
+        max_depth: args.transport.max_depth,
+        ..Default::default()
+    };
+    for out in &args.outputs {
+        write_image(out, &image, &meta, args.exposure)?;
+    }
+    let names: Vec<String> = args
+        .outputs
+        .iter()
+        .map(|o| o.display().to_string())
+        .collect();
+    Err(failure.context(format!(
+        "rendering stopped; wrote the last image copied back from the GPU ({} spp, {:.1} s before the failure) to {}",
+        c.spp,
+        c.taken.elapsed().as_secs_f64(),
+        names.join(", ")
+    )))
 }
 
 fn progress_bar(

@@ -4,6 +4,7 @@
 //! is the fallback, and `--adapter NAME` picks one by a substring of its name.
 
 use anyhow::{Context, Result, bail};
+use std::sync::{Arc, Mutex};
 
 /// Everything needed to create and run GPU work. Clones share the same device.
 #[derive(Clone)]
@@ -15,6 +16,59 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Whether timestamp queries inside compute passes are available (per-pass GPU times).
     pub has_timestamps: bool,
+    /// Device loss and GPU errors reported by wgpu, checked after each submission.
+    pub health: DeviceHealth,
+}
+
+/// What wgpu reported as going wrong with the device: its loss (a driver reset, a removed
+/// GPU, `Device::destroy`) or an error outside an error scope. wgpu's default is to panic on
+/// the latter; a renderer should instead stop, keep what it has, and say what happened.
+#[derive(Clone, Default)]
+pub struct DeviceHealth {
+    first_problem: Arc<Mutex<Option<String>>>,
+}
+
+impl DeviceHealth {
+    /// Installs the device-lost callback and the uncaptured-error handler on `device`.
+    pub fn watch(device: &wgpu::Device) -> DeviceHealth {
+        let health = DeviceHealth::default();
+        let lost = health.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let detail = if message.is_empty() {
+                String::new()
+            } else {
+                format!(": {message}")
+            };
+            lost.record(format!("the GPU device was lost ({reason:?}){detail}"));
+        });
+        let errors = health.clone();
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            errors.record(format!("GPU error: {error}"));
+        }));
+        health
+    }
+
+    fn record(&self, problem: String) {
+        log::error!("{problem}");
+        let mut slot = self.first_problem.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert(problem);
+    }
+
+    /// The first problem reported, if any.
+    pub fn problem(&self) -> Option<String> {
+        self.first_problem
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
+    }
+
+    /// Fails with the first problem reported, if any.
+    pub fn check(&self) -> Result<()> {
+        match self.problem() {
+            Some(p) => bail!("{p}"),
+            None => Ok(()),
+        }
+    }
 }
 
 const NO_ADAPTER_HELP: &str = "no GPU adapter found. Install any Vulkan, Metal or DX12 GPU driver, \
@@ -72,7 +126,9 @@ impl GpuContext {
             trace: wgpu::Trace::Off,
         }))
         .with_context(|| format!("cannot open a device on adapter '{}'", info.name))?;
+        let health = DeviceHealth::watch(&device);
         Ok(GpuContext {
+            health,
             instance,
             adapter,
             device,

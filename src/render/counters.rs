@@ -4,7 +4,7 @@
 
 use super::renderer::Renderer;
 use crate::gpu::shaders::Pass;
-use anyhow::Result;
+use anyhow::{Context, Result};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Counters {
@@ -39,6 +39,15 @@ const RAY_COUNTERS: [(Pass, usize); 4] = [
 ];
 
 impl Renderer {
+    /// Waits for the submitted work, and fails if the device was lost or reported an error
+    /// meanwhile (the work's results cannot be trusted then).
+    pub(super) fn wait_for_gpu(&self) -> Result<()> {
+        let polled = self.device.poll(wgpu::PollType::wait_indefinitely());
+        self.health.check()?;
+        polled.context("waiting for the GPU")?;
+        Ok(())
+    }
+
     /// Resolves the timestamps, copies and clears the counters, submits `encoder`, waits for
     /// it, and adds its pass times and counters to the totals.
     pub(super) fn finish_submission(&mut self, mut encoder: wgpu::CommandEncoder) -> Result<()> {
@@ -54,13 +63,13 @@ impl Renderer {
         );
         encoder.clear_buffer(&self.counters, 0, None);
         self.queue.submit([encoder.finish()]);
-        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        self.wait_for_gpu()?;
         if let Some(timer) = &mut self.timer {
             timer.collect(&self.device)?;
         }
         let slice = self.counters_staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
-        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        self.wait_for_gpu()?;
         {
             let data = slice.get_mapped_range()?;
             let c: &[u32] = bytemuck::cast_slice(&data);

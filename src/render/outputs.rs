@@ -10,7 +10,9 @@ impl Renderer {
     /// The running mean, RGBA per pixel (A = 1), top row first.
     pub fn read_image(&self) -> Result<Vec<[f32; 4]>> {
         let pixels = self.settings.width as u64 * self.settings.height as u64;
-        let bytes = read_buffer(&self.device, &self.queue, &self.accumulation, pixels * 16)?;
+        let bytes = read_buffer(&self.device, &self.queue, &self.accumulation, pixels * 16);
+        self.health.check()?;
+        let bytes = bytes?;
         Ok(bytemuck::cast_slice(&bytes).to_vec())
     }
 

@@ -98,6 +98,8 @@ pub struct SceneBindings<'a> {
 pub struct Renderer {
     pub(super) device: wgpu::Device,
     pub(super) queue: wgpu::Queue,
+    /// The device's loss and errors, checked after each submission and readback.
+    pub(super) health: crate::gpu::context::DeviceHealth,
     pub(super) settings: RenderSettings,
     pub(super) pipelines: PassPipelines,
     pub(super) params_buffer: wgpu::Buffer,
@@ -163,6 +165,7 @@ impl Renderer {
                 base_params,
                 [&scene_group, &state_group],
             )?;
+        ctx.health.check()?;
         log::info!("shader compile and first dispatch: {compile_seconds:.2} s");
         let timer = ctx
             .has_timestamps
@@ -187,6 +190,7 @@ impl Renderer {
         Ok(Renderer {
             device,
             queue,
+            health: ctx.health.clone(),
             max_dispatch: limits.max_compute_workgroups_per_dimension,
             run_splats,
             settings,

@@ -1,5 +1,6 @@
 //! The `bidir` binary as a user runs it: the default scene renders, bad input fails with a
-//! clear message and a non-zero exit (never a panic), and Ctrl-C keeps the work done. The
+//! clear message and a non-zero exit (never a panic), and Ctrl-C and a lost GPU device keep
+//! the work done. The
 //! image tools (`compare`, `merge`, `converge`) are in `tools`, `bench-rays` in `bench_rays`.
 
 mod bench_rays;
@@ -235,6 +236,41 @@ fn interrupt_writes_the_accumulated_image() {
         serde_json::from_slice(&std::fs::read(dir.path().join("s.json")).unwrap()).unwrap();
     assert_eq!(stats["interrupted"], true);
     assert!(stats["spp"].as_u64().unwrap() >= 1);
+}
+
+/// A GPU device lost mid-render (destroyed, as a driver reset would): the render writes the
+/// last image it copied back, says what happened, and exits non-zero.
+#[test]
+fn a_lost_device_writes_the_last_image_and_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = bidir(
+        &[
+            "render",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--spp",
+            "64",
+            "--checkpoint-seconds",
+            "0",
+            "--lose-device-after-spp",
+            "2",
+            "-o",
+            "partial.exr",
+            "-o",
+            "partial.png",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_clean_failure(
+        &o,
+        &["device was lost", "wrote the last image", "partial.exr"],
+    );
+    let img = bidir::image::read_exr(&dir.path().join("partial.exr")).unwrap();
+    assert!(img.mean()[0] > 0.0, "the partial image is black");
+    assert!(dir.path().join("partial.png").exists());
 }
 
 /// With no usable adapter the error says how to get one.

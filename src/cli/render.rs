@@ -124,7 +124,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if args.spp == Some(0) {
         bail!("--spp must be at least 1");
     }
-    if !(args.checkpoint_seconds >= 0.0) {
+    if args.checkpoint_seconds.is_nan() || args.checkpoint_seconds < 0.0 {
         bail!("--checkpoint-seconds must be 0 or more");
     }
     // Installed first, so Ctrl-C during setup also stops cleanly.

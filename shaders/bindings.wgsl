@@ -55,9 +55,11 @@ struct WideNode {
 // Binding 8, the atomic splat buffer, is declared by splat_float.wgsl or splat_fixed.wgsl.
 // Binding 9: the per-technique running means of the strategy images (see strategies.wgsl).
 @group(1) @binding(9) var<storage, read_write> strategy_means: array<vec4<f32>>;
-// Binding 10: per pixel, the compensated mean's block base and residual sum, two vec4
-// (pass_resolve_iteration.wgsl).
+// Bindings 10 and 11: per pixel, the compensated mean's block base B and residual sum R
+// (pass_resolve_iteration.wgsl): (B.rgb, R.r) and (R.g, R.b), split so that no binding needs
+// more than 16 bytes per pixel (a 3840×2160 image then fits lavapipe's 128 MiB bindings).
 @group(1) @binding(10) var<storage, read_write> accumulation_blocks: array<vec4<f32>>;
+@group(1) @binding(11) var<storage, read_write> accumulation_residuals: array<vec2<f32>>;
 
 // The counters (src/render/renderer.rs Counters reads them in this order).
 const COUNTER_NON_FINITE_SAMPLES: u32 = 0u;   // eye samples discarded as NaN or ∞

@@ -32,8 +32,9 @@ fn resolve_iteration(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     var base = vec3<f32>(0.0);
     var residual = vec3<f32>(0.0);
     if index > 1u {
-        base = accumulation_blocks[2u * pixel].rgb;
-        residual = accumulation_blocks[2u * pixel + 1u].rgb;
+        let block = accumulation_blocks[pixel];
+        base = block.rgb;
+        residual = vec3<f32>(block.w, accumulation_residuals[pixel]);
     }
     residual += sample - base;
     let mean = base + residual / n;
@@ -42,8 +43,8 @@ fn resolve_iteration(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
         base = mean;
         residual = vec3<f32>(0.0);
     }
-    accumulation_blocks[2u * pixel] = vec4<f32>(base, 0.0);
-    accumulation_blocks[2u * pixel + 1u] = vec4<f32>(residual, 0.0);
+    accumulation_blocks[pixel] = vec4<f32>(base, residual.x);
+    accumulation_residuals[pixel] = residual.yz;
     if params.strategies != 0u {
         for (var r = 0u; r < 2u * params.strategies; r += 1u) {
             let value = splat_take((1u + r) * pixels + pixel);

@@ -24,7 +24,7 @@ pub struct KernelConfig {
 
 /// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl).
 pub const SCENE_BINDINGS: u32 = 9;
-pub const STATE_BINDINGS: u32 = 11;
+pub const STATE_BINDINGS: u32 = 12;
 
 /// A compute-visible storage buffer entry of a bind group layout.
 pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {

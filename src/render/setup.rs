@@ -121,6 +121,7 @@ pub(super) fn trim_depth(
 
 /// What the image and the algorithm need of the path-state memory, in waves that each fit
 /// one storage binding.
+#[derive(Debug)]
 pub(super) struct MemoryPlan {
     pub pixels: u64,
     pub light_paths: u64,
@@ -143,8 +144,9 @@ pub(super) fn plan_memory(
     let binding_limit = limits
         .max_storage_buffer_binding_size
         .min(limits.max_buffer_size);
-    // The compensated mean's blocks (two RGBA f32 per pixel) are the largest binding.
-    let accumulation_bytes = pixels * 32;
+    // The per-pixel bindings hold at most one RGBA f32 per pixel (the compensated mean's
+    // blocks are split in two for that, bindings.wgsl).
+    let accumulation_bytes = pixels * 16;
     if accumulation_bytes > binding_limit || pixels > u32::MAX as u64 {
         bail!(
             "a {}×{} image needs {} MiB of accumulation, over this adapter's storage binding limit of {} MiB",
@@ -179,11 +181,22 @@ pub(super) fn plan_memory(
     let splat_bytes = splat_regions * pixels * splat_mode.entry_bytes();
     let strategy_bytes = (splat_regions - 1) * pixels * 16;
     if splat_bytes.max(strategy_bytes) > binding_limit {
+        // The largest image of the same aspect ratio whose splat buffer fits.
+        let per_pixel = (splat_regions * splat_mode.entry_bytes()).max((splat_regions - 1) * 16);
+        let fit = (binding_limit / per_pixel) as f64;
+        let aspect = settings.width as f64 / settings.height as f64;
+        let h = (fit / aspect).sqrt().floor();
+        let w = (h * aspect).floor();
+        let what = if settings.strategies.techniques().is_empty() {
+            "the image".to_string()
+        } else {
+            "--strategies".to_string()
+        };
         bail!(
-            "--strategies at {}×{} needs {} MiB of splat buffer, over this adapter's storage binding limit of {} MiB; render the strategy images smaller",
+            "{what} at {}×{} needs {} MiB of splat buffer, over this adapter's storage binding limit of {} MiB; at this aspect ratio {w}×{h} fits",
             settings.width,
             settings.height,
-            splat_bytes >> 20,
+            splat_bytes.max(strategy_bytes) >> 20,
             binding_limit >> 20
         );
     }
@@ -255,6 +268,7 @@ impl StateBuffers {
                 storage("light_path_lengths", plan.wave_lights * 4),
                 storage("eye_image", pixels * 16),
                 storage("accumulation_blocks", plan.accumulation_bytes),
+                storage("accumulation_residuals", pixels * 8),
             ],
         }
     }
@@ -356,7 +370,8 @@ pub(super) fn state_group(
         light_lengths,
         eye_image,
         blocks,
-    ] = [0, 1, 2, 3, 4, 5, 6].map(|i| &s.rest[i]);
+        residuals,
+    ] = [0, 1, 2, 3, 4, 5, 6, 7].map(|i| &s.rest[i]);
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("path state"),
         layout: &pipelines.state_layout,
@@ -372,6 +387,7 @@ pub(super) fn state_group(
             buffer_entry(8, &s.splats),
             buffer_entry(9, &s.strategy_means),
             buffer_entry(10, blocks),
+            buffer_entry(11, residuals),
         ],
     })
 }
@@ -430,4 +446,75 @@ pub(super) fn warm_up(
     queue.submit([encoder.finish()]);
     device.poll(wgpu::PollType::wait_indefinitely())?;
     Ok(started.elapsed().as_secs_f64())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::Algorithm;
+    use crate::render::strategies::StrategyImages;
+
+    fn limits_of(mib: u64) -> wgpu::Limits {
+        wgpu::Limits {
+            max_storage_buffer_binding_size: mib << 20,
+            max_buffer_size: mib << 20,
+            ..Default::default()
+        }
+    }
+
+    fn settings(width: u32, height: u32, algorithm: Algorithm) -> RenderSettings {
+        RenderSettings {
+            width,
+            height,
+            algorithm,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_4k_image_fits_bindings_of_128_mib() {
+        for algo in [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt] {
+            let plan = plan_memory(
+                &settings(3840, 2160, algo),
+                SplatMode::Float,
+                &limits_of(128),
+                64,
+            )
+            .expect("3840×2160 fits");
+            assert!(plan.accumulation_bytes <= 128 << 20);
+            assert!(
+                plan.waves.len() > 1,
+                "{algo:?}: the subpaths need waves at 4K"
+            );
+        }
+    }
+
+    #[test]
+    fn strategies_that_do_not_fit_say_what_does() {
+        let s = RenderSettings {
+            strategies: StrategyImages::All,
+            ..settings(1920, 1080, Algorithm::Bpt)
+        };
+        let e = plan_memory(&s, SplatMode::Float, &limits_of(128), 64)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--strategies at 1920×1080") && e.contains("fits"),
+            "{e}"
+        );
+        let fits = e.rsplit(' ').nth(1).unwrap();
+        let (w, h) = fits.split_once('×').unwrap();
+        let (w, h): (u32, u32) = (w.parse().unwrap(), h.parse().unwrap());
+        plan_memory(
+            &RenderSettings {
+                width: w,
+                height: h,
+                ..s
+            },
+            SplatMode::Float,
+            &limits_of(128),
+            64,
+        )
+        .expect("the size the error names fits");
+    }
 }

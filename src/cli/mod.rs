@@ -4,6 +4,7 @@ mod bench_rays;
 mod common;
 mod converge;
 mod render;
+mod setup_progress;
 mod strategies;
 mod view;
 

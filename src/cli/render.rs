@@ -135,7 +135,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
         // then Ctrl-C keeps its default behaviour.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
+    let setup = super::setup_progress::SetupProgress::start("loading the scene", args.quiet);
     let scene = args.scene.load()?;
+    setup.step(&format!(
+        "{} triangles: building the BVH, uploading, compiling the kernels",
+        scene.triangles.len()
+    ));
     let ctx = GpuContext::new(args.transport.adapter.as_deref())?;
     let settings = RenderSettings {
         width: args.width,
@@ -159,6 +164,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         kernels: args.features,
     };
     let mut renderer = Renderer::new(&ctx, &scene, settings)?;
+    drop(setup);
 
     let target_spp = args
         .spp

@@ -142,23 +142,16 @@ impl Bvh {
             centroids.push(b.center());
             tri_bounds.push(b);
         }
-        let mut builder = Builder {
-            tri_bounds,
-            centroids,
-            order: (0..n as u32).collect(),
-            nodes: Vec::with_capacity(2 * n - 1),
-            depth: 0,
-            leaf_count: 0,
-        };
-        builder.run();
-        let sah_cost = sah_cost_of(&builder.nodes);
+        let built =
+            super::bvh_parallel::build_subtree(&tri_bounds, &centroids, (0..n as u32).collect(), 1);
+        let sah_cost = sah_cost_of(&built.nodes);
         Bvh {
-            nodes: builder.nodes,
-            triangle_order: builder.order,
+            nodes: built.nodes,
+            triangle_order: built.order,
             build_seconds: started.elapsed().as_secs_f64(),
             sah_cost,
-            depth: builder.depth,
-            leaf_count: builder.leaf_count,
+            depth: built.depth,
+            leaf_count: built.leaf_count,
         }
     }
 
@@ -322,9 +315,9 @@ fn ceil_log2(n: usize) -> u32 {
 
 /// An axis-aligned box on SIMD vectors (the builder's working type).
 #[derive(Clone, Copy, Debug)]
-struct Box3 {
-    min: Vec3A,
-    max: Vec3A,
+pub(super) struct Box3 {
+    pub min: Vec3A,
+    pub max: Vec3A,
 }
 
 impl Box3 {
@@ -367,14 +360,14 @@ impl Box3 {
 }
 
 #[derive(Clone, Copy)]
-struct Task {
-    node: usize,
-    start: usize,
-    end: usize,
-    depth: u32,
+pub(super) struct Task {
+    pub node: usize,
+    pub start: usize,
+    pub end: usize,
+    pub depth: u32,
     /// Bounds of the triangles of `order[start..end]`, and of their centroids.
-    bounds: Box3,
-    centroid_bounds: Box3,
+    pub bounds: Box3,
+    pub centroid_bounds: Box3,
 }
 
 #[derive(Clone, Copy)]
@@ -404,7 +397,7 @@ struct BinnedSplit {
 
 /// What a node becomes: a leaf, or two children over `order[start..mid]` and
 /// `order[mid..end]` with their triangle and centroid bounds.
-enum Split {
+pub(super) enum Split {
     Leaf,
     Inner {
         mid: usize,
@@ -420,17 +413,20 @@ fn bin_index(c: f32, cmin: f32, scale: f32) -> usize {
     (((c - cmin) * scale) as usize).min(BINS - 1)
 }
 
-struct Builder {
-    tri_bounds: Vec<Box3>,
-    centroids: Vec<Vec3A>,
-    order: Vec<u32>,
-    nodes: Vec<BvhNode>,
-    depth: u32,
-    leaf_count: u32,
+/// The serial builder over `order` (one subtree of the parallel build, bvh_parallel.rs).
+pub(super) struct Builder<'a> {
+    pub tri_bounds: &'a [Box3],
+    pub centroids: &'a [Vec3A],
+    pub order: Vec<u32>,
+    pub nodes: Vec<BvhNode>,
+    pub depth: u32,
+    pub leaf_count: u32,
 }
 
-impl Builder {
-    fn run(&mut self) {
+impl Builder<'_> {
+    /// Builds the whole tree over `order`, its root at `depth`, depth first: a node's two
+    /// children are adjacent and the left subtree is numbered before the right one.
+    pub fn run(&mut self, depth: u32) {
         let n = self.order.len();
         self.nodes.push(bytemuck::Zeroable::zeroed());
         let (bounds, centroid_bounds) = self.range_bounds(0, n);
@@ -439,7 +435,7 @@ impl Builder {
             node: 0,
             start: 0,
             end: n,
-            depth: 1,
+            depth,
             bounds,
             centroid_bounds,
         }];
@@ -484,7 +480,7 @@ impl Builder {
     }
 
     /// Bounds of the triangles and of their centroids in `order[start..end]`.
-    fn range_bounds(&self, start: usize, end: usize) -> (Box3, Box3) {
+    pub fn range_bounds(&self, start: usize, end: usize) -> (Box3, Box3) {
         let mut bounds = Box3::EMPTY;
         let mut centroid_bounds = Box3::EMPTY;
         for &i in &self.order[start..end] {
@@ -505,7 +501,7 @@ impl Builder {
     }
 
     /// Decides what `task` becomes, reordering `order[start..end]` for a split.
-    fn choose_split(&mut self, task: &Task) -> Split {
+    pub fn choose_split(&mut self, task: &Task) -> Split {
         let (start, end) = (task.start, task.end);
         let count = end - start;
         if count <= MIN_SPLIT_SIZE || task.depth >= MAX_DEPTH {

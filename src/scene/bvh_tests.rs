@@ -767,3 +767,52 @@ fn barycentrics_reproduce_the_hit_point() {
         assert!((hu2 - hv).abs() < 1e-7 && (hv2 - (1.0 - u - v)).abs() < 1e-7);
     }
 }
+
+/// The parallel build (bvh_parallel.rs) makes the serial builder's tree, node for node, with
+/// the same triangle order, also where the depth guard's median splits take over.
+#[test]
+fn the_parallel_build_equals_the_serial_one() {
+    let mut rng = Rng(99);
+    let mut tris: Vec<[Vec3; 3]> = Vec::new();
+    for i in 0..60_000 {
+        // Clusters of very different sizes, so that some subtrees run deep.
+        let s = 10f64.powi(-(i % 7));
+        let c = DVec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        ) * s;
+        tris.push(std::array::from_fn(|_| {
+            (c + DVec3::new(rng.f64(), rng.f64(), rng.f64()) * 0.01 * s).as_vec3()
+        }));
+    }
+    assert!(tris.len() > 2 * super::super::bvh_parallel::PARALLEL_MIN_TRIANGLES);
+    let parallel = Bvh::build(&tris);
+    let (tri_bounds, centroids): (Vec<Box3>, Vec<Vec3A>) = tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(Vec3A::from);
+            let b = Box3 {
+                min: a.min(b).min(c),
+                max: a.max(b).max(c),
+            };
+            (b, b.center())
+        })
+        .unzip();
+    let mut serial = Builder {
+        tri_bounds: &tri_bounds,
+        centroids: &centroids,
+        order: (0..tris.len() as u32).collect(),
+        nodes: Vec::new(),
+        depth: 0,
+        leaf_count: 0,
+    };
+    serial.run(1);
+    assert_eq!(parallel.triangle_order, serial.order);
+    assert_eq!(parallel.nodes.len(), serial.nodes.len());
+    assert!(parallel.nodes == serial.nodes, "the trees differ");
+    assert_eq!(
+        (parallel.depth, parallel.leaf_count),
+        (serial.depth, serial.leaf_count)
+    );
+}

@@ -40,13 +40,7 @@ pub(super) fn build_subtree(
     };
     if n < PARALLEL_MIN_TRIANGLES {
         builder.nodes.reserve(2 * n - 1);
-        builder.run(depth);
-        return Subtree {
-            nodes: builder.nodes,
-            order: builder.order,
-            depth: builder.depth,
-            leaf_count: builder.leaf_count,
-        };
+        return serial(builder, depth);
     }
     let (bounds, centroid_bounds) = builder.range_bounds(0, n);
     let task = Task {
@@ -60,15 +54,7 @@ pub(super) fn build_subtree(
     let mid = match builder.choose_split(&task) {
         Split::Inner { mid, .. } => mid,
         // Too deep or not worth splitting: the serial builder decides the same again.
-        Split::Leaf => {
-            builder.run(depth);
-            return Subtree {
-                nodes: builder.nodes,
-                order: builder.order,
-                depth: builder.depth,
-                leaf_count: builder.leaf_count,
-            };
-        }
+        Split::Leaf => return serial(builder, depth),
     };
     let mut left_order = builder.order;
     let right_order = left_order.split_off(mid);
@@ -77,6 +63,17 @@ pub(super) fn build_subtree(
         || build_subtree(tri_bounds, centroids, right_order, depth + 1),
     );
     stitch(bounds, left, right, mid as u32)
+}
+
+/// The whole subtree by the serial builder, its root at `depth`.
+fn serial(mut builder: Builder, depth: u32) -> Subtree {
+    builder.run(depth);
+    Subtree {
+        nodes: builder.nodes,
+        order: builder.order,
+        depth: builder.depth,
+        leaf_count: builder.leaf_count,
+    }
 }
 
 /// The node over `left` and `right` (whose triangles start at `mid` in the joint order).

@@ -87,7 +87,7 @@ fn pt_lt_and_bpt_agree_under_2048_lights() {
 /// The size, 100 352 emissive triangles: a benchmark-sized case, run by hand with
 /// `cargo test --release --test gpu many_lights -- --ignored --nocapture`.
 #[test]
-#[ignore]
+#[ignore = "benchmark-sized (100 352 lights, about a minute): run with --ignored"]
 fn pt_lt_and_bpt_agree_under_100_000_lights() {
     let scene = box_lit_by_many_small_lights(224);
     let start = std::time::Instant::now();

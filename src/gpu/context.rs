@@ -43,7 +43,7 @@ impl DeviceHealth {
         });
         let errors = health.clone();
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
-            errors.record(format!("GPU error: {error}"));
+            errors.record(format!("GPU error: {}", describe(&error)));
         }));
         health
     }
@@ -160,6 +160,16 @@ impl GpuContext {
             .poll(wgpu::PollType::wait_indefinitely())
             .context("waiting for the GPU")?;
         Ok(())
+    }
+}
+
+/// A wgpu error with its full description (its Display is only the kind: "Validation Error").
+pub fn describe(error: &wgpu::Error) -> String {
+    match error {
+        wgpu::Error::Validation { description, .. } | wgpu::Error::Internal { description, .. } => {
+            description.trim().to_string()
+        }
+        other => other.to_string(),
     }
 }
 

@@ -70,6 +70,9 @@ fn run(
 ) -> Vec<[f32; 4]> {
     let ctx = ctx();
     let device = &ctx.device;
+    // A kernel that does not compile or validate fails its own test with wgpu's message
+    // (the device's uncaptured-error handler only records errors, for the renderer to report).
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let group = if renderer.is_some() { 2 } else { 0 };
     let prelude = if renderer.is_some() {
         scene_modules()
@@ -149,6 +152,12 @@ fn run(
         pass.dispatch_workgroups(x, y, 1);
     }
     ctx.queue.submit([encoder.finish()]);
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        panic!(
+            "the test kernel failed validation: {}",
+            bidir::gpu::context::describe(&e)
+        );
+    }
     let bytes = read_buffer(device, &ctx.queue, &output, out_size).expect("readback");
     let mut out: Vec<[f32; 4]> = bytemuck::cast_slice(&bytes).to_vec();
     out.truncate(inputs.len() * outputs_per_input as usize);

@@ -264,14 +264,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             counters.splat_overflow
         );
     }
-    let meta = RenderMetadata {
-        spp,
-        seed: args.seed,
-        algorithm: args.algo.name().to_string(),
-        scene: scene.name.clone(),
-        max_depth: args.transport.max_depth,
-        ..Default::default()
-    };
+    let meta = metadata(&args, &scene.name, spp);
     for out in &args.outputs {
         write_image(out, &image, &meta, args.exposure)?;
         log::info!("wrote {}", out.display());
@@ -323,6 +316,18 @@ pub fn run(args: RenderArgs) -> Result<()> {
     Ok(())
 }
 
+/// What the written images record of the render (the EXR header).
+fn metadata(args: &RenderArgs, scene: &str, spp: u32) -> RenderMetadata {
+    RenderMetadata {
+        spp,
+        seed: args.seed,
+        algorithm: args.algo.name().to_string(),
+        scene: scene.to_string(),
+        max_depth: args.transport.max_depth,
+        ..Default::default()
+    }
+}
+
 /// After a failure mid-render (the device lost, a GPU error): writes the last checkpoint to
 /// the outputs, if there is one, and returns the failure, so that the exit code is non-zero.
 fn write_checkpoint(
@@ -337,14 +342,7 @@ fn write_checkpoint(
         ));
     };
     let image = ImageRgb::from_rgba(args.width, args.height, &c.image);
-    let meta = RenderMetadata {
-        spp: c.spp,
-        seed: args.seed,
-        algorithm: args.algo.name().to_string(),
-        scene: scene.to_string(),
-        max_depth: args.transport.max_depth,
-        ..Default::default()
-    };
+    let meta = metadata(args, scene, c.spp);
     for out in &args.outputs {
         write_image(out, &image, &meta, args.exposure)?;
     }

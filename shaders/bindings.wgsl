@@ -37,6 +37,10 @@ struct WideNode {
 // The environment map, its marginal and conditional CDFs, packed in one array; the layout is
 // in environment.wgsl (and src/gpu/environment_buffer.rs). One 0 when there is no map.
 @group(0) @binding(9) var<storage, read> environment: array<f32>;
+// bvh_nodes, tri_geometry, tri_normals, texture_data and tri_attributes are read only through
+// their accessors (bvh_node(i), tri_geometry_at(i), tri_normals_at(i), texture_word(i),
+// tri_attribute(i)), generated after this module by src/gpu/binding_parts.rs: an array too big
+// for one binding continues in bindings 10 and up.
 
 // Eye subpaths: max_depth slots per pixel of the wave.
 @group(1) @binding(0) var<storage, read_write> eye_vertices: array<PathVertex>;

@@ -53,9 +53,9 @@ struct AreaPoint {
 
 fn area_light_point(light: Light, u: vec2<f32>) -> AreaPoint {
     let t = light.triangle;
-    let v0 = tri_geometry[3u * t].xyz;
-    let v1 = tri_geometry[3u * t + 1u].xyz;
-    let g2 = tri_geometry[3u * t + 2u];
+    let v0 = tri_geometry_at(3u * t).xyz;
+    let v1 = tri_geometry_at(3u * t + 1u).xyz;
+    let g2 = tri_geometry_at(3u * t + 2u);
     let v2 = g2.xyz;
     let b = square_to_triangle(u);
     // An emissive texture varies the radiance over the triangle; the pick probability is

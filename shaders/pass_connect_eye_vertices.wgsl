@@ -38,7 +38,7 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
     if cos_l <= 0.0 && !material_double_sided(material) {
         return EmitterHit(vec3<f32>(0.0), 0.0);
     }
-    let light = bitcast<u32>(tri_geometry[3u * tri + 1u].w);
+    let light = bitcast<u32>(tri_geometry_at(3u * tri + 1u).w);
     var w = 1.0;
     if HAS_AREA_LIGHTS && light != INVALID {
         let direct_pdf_a = area_light_pdf_a(light);

@@ -50,7 +50,7 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
     // leaf. On SIMD backends the lanes then do node work together and leaf work together.
     loop {
         while live && (entry & LEAF_FLAG) == 0u {
-            let n = bvh_nodes[entry];
+            let n = bvh_node(entry);
             let t = intersect_children(n, org, inv_dir, hit.t);
             let e = select(n.child, vec4<u32>(LEAF_FLAG) | (n.child << vec4<u32>(3u)) | (n.count - 1u), n.count != vec4<u32>(0u));
             var t0 = t.x;
@@ -106,9 +106,9 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
         let first = (entry & ~LEAF_FLAG) >> 3u;
         let count = (entry & 7u) + 1u;
         for (var tri = first; tri < first + count; tri += 1u) {
-            let v0 = tri_geometry[3u * tri].xyz;
-            let v1 = tri_geometry[3u * tri + 1u].xyz;
-            let v2 = tri_geometry[3u * tri + 2u].xyz;
+            let v0 = tri_geometry_at(3u * tri).xyz;
+            let v1 = tri_geometry_at(3u * tri + 1u).xyz;
+            let v2 = tri_geometry_at(3u * tri + 2u).xyz;
             let r = intersect_triangle(org, sh, v0, v1, v2, hit.t);
             if r.x > 0.0 && !(HAS_ALPHA && alpha_passes(tri, r.yz, org, dir)) {
                 hit = Hit(r.x, r.y, r.z, tri);
@@ -146,16 +146,16 @@ struct SurfacePoint {
 }
 
 fn surface_at(hit: Hit) -> SurfacePoint {
-    let g0 = tri_geometry[3u * hit.tri];
-    let g1 = tri_geometry[3u * hit.tri + 1u];
-    let g2 = tri_geometry[3u * hit.tri + 2u];
+    let g0 = tri_geometry_at(3u * hit.tri);
+    let g1 = tri_geometry_at(3u * hit.tri + 1u);
+    let g2 = tri_geometry_at(3u * hit.tri + 2u);
     let b0 = 1.0 - hit.b1 - hit.b2;
     // Barycentric interpolation is more accurate than org + t·dir far from the origin.
     let p = b0 * g0.xyz + hit.b1 * g1.xyz + hit.b2 * g2.xyz;
     let c = cross(g1.xyz - g0.xyz, g2.xyz - g0.xyz);
     let len = length(c);
     let ng = c / max(len, 1e-30);
-    let nn = tri_normals[hit.tri];
+    let nn = tri_normals_at(hit.tri);
     var ns = b0 * oct_decode(nn.x) + hit.b1 * oct_decode(nn.y) + hit.b2 * oct_decode(nn.z);
     let ns_len = length(ns);
     ns = select(ng, ns / ns_len, ns_len > 1e-6);
@@ -171,12 +171,12 @@ fn surface_at(hit: Hit) -> SurfacePoint {
 
 // The ray-offset scales of triangle `tri` (offset_ray_origin in intersect.wgsl).
 fn triangle_offset_scale(tri: u32) -> vec3<f32> {
-    return offset_scale_decode(bitcast<u32>(tri_geometry[3u * tri + 2u].w));
+    return offset_scale_decode(bitcast<u32>(tri_geometry_at(3u * tri + 2u).w));
 }
 
 // The material index of triangle `tri`.
 fn triangle_material(tri: u32) -> u32 {
-    return bitcast<u32>(tri_geometry[3u * tri].w);
+    return bitcast<u32>(tri_geometry_at(3u * tri).w);
 }
 
 // The light that u in [0, 1) picks, with its pick probability (lights[i].radiance.w), in

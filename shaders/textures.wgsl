@@ -25,7 +25,7 @@ const WRAP_CLAMP: u32 = 1u;
 const WRAP_MIRRORED: u32 = 2u;
 
 fn texture_data_f32(i: u32) -> f32 {
-    return bitcast<f32>(texture_data[i]);
+    return bitcast<f32>(texture_word(i));
 }
 
 // The first word of material `material`'s texture slot `slot` (its texture index).
@@ -34,15 +34,15 @@ fn slot_word(material: u32, slot: u32) -> u32 {
 }
 
 fn has_texture(material: u32, slot: u32) -> bool {
-    return texture_data[slot_word(material, slot)] != INVALID;
+    return texture_word(slot_word(material, slot)) != INVALID;
 }
 
 // Texture coordinate set `set` of triangle `tri` at barycentrics b = (b1, b2).
 fn triangle_uv(tri: u32, uv_set: u32, b: vec2<f32>) -> vec2<f32> {
     let base = ATTRIBUTE_VEC4S * tri;
-    let a0 = tri_attributes[base];
-    let a1 = tri_attributes[base + 1u];
-    let a2 = tri_attributes[base + 2u];
+    let a0 = tri_attribute(base);
+    let a1 = tri_attribute(base + 1u);
+    let a2 = tri_attribute(base + 2u);
     var uv0: vec2<f32>;
     var uv1: vec2<f32>;
     var uv2: vec2<f32>;
@@ -58,13 +58,13 @@ fn triangle_uv(tri: u32, uv_set: u32, b: vec2<f32>) -> vec2<f32> {
     return (1.0 - b.x - b.y) * uv0 + b.x * uv1 + b.y * uv2;
 }
 
-// texture_data[1], bit 0: tri_attributes holds real data (else a dummy, and every vertex
+// texture_word(1), bit 0: tri_attributes holds real data (else a dummy, and every vertex
 // colour is white).
 fn triangle_color(tri: u32, b: vec2<f32>) -> vec4<f32> {
-    if (texture_data[1] & 1u) == 0u {
+    if (texture_word(1) & 1u) == 0u {
         return vec4<f32>(1.0);
     }
-    let a3 = tri_attributes[ATTRIBUTE_VEC4S * tri + 3u];
+    let a3 = tri_attribute(ATTRIBUTE_VEC4S * tri + 3u);
     return (1.0 - b.x - b.y) * unpack4x8unorm(a3.x) + b.x * unpack4x8unorm(a3.y) + b.y * unpack4x8unorm(a3.z);
 }
 
@@ -88,17 +88,17 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 }
 
 fn texel_at(offset: u32, width: u32, x: i32, y: i32, srgb: bool) -> vec4<f32> {
-    let t = unpack4x8unorm(texture_data[offset + u32(y) * width + u32(x)]);
+    let t = unpack4x8unorm(texture_word(offset + u32(y) * width + u32(x)));
     return select(t, vec4<f32>(srgb_to_linear(t.rgb), t.a), srgb);
 }
 
 // Texture `texture` at texture coordinate uv (glTF: (0,0) is the top-left texel's corner).
 fn texture_lookup(texture: u32, uv: vec2<f32>, srgb: bool) -> vec4<f32> {
-    let h = texture_data[0] + TEXTURE_WORDS * texture;
-    let offset = texture_data[h];
-    let w = i32(texture_data[h + 1u]);
-    let hgt = i32(texture_data[h + 2u]);
-    let flags = texture_data[h + 3u];
+    let h = texture_word(0) + TEXTURE_WORDS * texture;
+    let offset = texture_word(h);
+    let w = i32(texture_word(h + 1u));
+    let hgt = i32(texture_word(h + 2u));
+    let flags = texture_word(h + 3u);
     let wrap_s = flags & 3u;
     let wrap_t = (flags >> 2u) & 3u;
     // Far outside [0,1] a float loses the fraction; fold repeat early so i32 stays exact.
@@ -126,11 +126,11 @@ fn texture_lookup(texture: u32, uv: vec2<f32>, srgb: bool) -> vec4<f32> {
 // the slot is empty.
 fn material_texture(material: u32, slot: u32, tri: u32, b: vec2<f32>, srgb: bool) -> vec4<f32> {
     let r = slot_word(material, slot);
-    let texture = texture_data[r];
+    let texture = texture_word(r);
     if texture == INVALID {
         return vec4<f32>(1.0);
     }
-    let uv = triangle_uv(tri, texture_data[r + 1u], b);
+    let uv = triangle_uv(tri, texture_word(r + 1u), b);
     let t = vec3<f32>(texture_data_f32(r + 2u), texture_data_f32(r + 3u), texture_data_f32(r + 4u));
     let s = vec3<f32>(texture_data_f32(r + 5u), texture_data_f32(r + 6u), texture_data_f32(r + 7u));
     let uv_t = vec2<f32>(dot(t, vec3<f32>(uv, 1.0)), dot(s, vec3<f32>(uv, 1.0)));
@@ -245,8 +245,8 @@ fn normal_mapped(index: u32, tri: u32, b: vec2<f32>, n: vec3<f32>) -> vec3<f32> 
         return n;
     }
     let base = ATTRIBUTE_VEC4S * tri;
-    let a3 = tri_attributes[base + 3u];
-    let a4 = tri_attributes[base + 4u];
+    let a3 = tri_attribute(base + 3u);
+    let a4 = tri_attribute(base + 4u);
     // a3.w: bit k set = corner k has a tangent; bit k + 3 set = its bitangent sign is −1.
     if (a3.w & 7u) != 7u {
         return n;

@@ -10,6 +10,7 @@
 
 use super::ray_sets::Ray;
 use crate::gpu::GpuContext;
+use crate::gpu::binding_parts::BindingParts;
 use crate::gpu::pipelines::{buffer_entry, dispatch_size, storage_entry};
 use crate::gpu::readback::read_buffer;
 use crate::gpu::shaders::scene_modules;
@@ -21,9 +22,9 @@ use wgpu::util::DeviceExt;
 
 pub const BENCH_RAYS_WGSL: &str = include_str!("../../shaders/bench_rays.wgsl");
 
-/// The full WGSL source of the kernel.
-pub fn kernel_source() -> String {
-    format!("{}\n{BENCH_RAYS_WGSL}", scene_modules())
+/// The full WGSL source of the kernel, for a scene cut into `parts`.
+pub fn kernel_source(parts: &BindingParts) -> String {
+    format!("{}\n{BENCH_RAYS_WGSL}", scene_modules(parts))
 }
 
 /// Which query the kernel makes.
@@ -72,9 +73,10 @@ pub struct GpuRaySet {
 impl<'a> RayKernel<'a> {
     pub fn new(ctx: &'a GpuContext, renderer: &'a Renderer) -> Result<RayKernel<'a>> {
         let device = &ctx.device;
+        let b = renderer.scene_bindings();
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("bench_rays"),
-            source: wgpu::ShaderSource::Wgsl(kernel_source().into()),
+            source: wgpu::ShaderSource::Wgsl(kernel_source(&b.parts).into()),
         });
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("bench rays io"),
@@ -84,7 +86,6 @@ impl<'a> RayKernel<'a> {
                 storage_entry(2, false),
             ],
         });
-        let b = renderer.scene_bindings();
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("bench rays"),
             bind_group_layouts: &[Some(b.scene_layout), Some(b.state_layout), Some(&io_layout)],
@@ -263,7 +264,7 @@ mod tests {
 
     #[test]
     fn kernel_validates_with_naga() {
-        let src = kernel_source();
+        let src = kernel_source(&BindingParts::default());
         let module = naga::front::wgsl::parse_str(&src)
             .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
         naga::valid::Validator::new(

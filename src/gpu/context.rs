@@ -111,12 +111,27 @@ impl GpuContext {
             info.driver_info
         );
 
+        // The adapter's own limits: buffers are sized from them, never from guesses.
+        let limits = adapter.limits();
+        Self::open(instance, adapter, limits)
+    }
+
+    /// A second context on the same adapter whose device has `limits` (at most the
+    /// adapter's), for tests that need a device with smaller limits than the adapter's.
+    pub fn with_limits(&self, limits: wgpu::Limits) -> Result<GpuContext> {
+        Self::open(self.instance.clone(), self.adapter.clone(), limits)
+    }
+
+    fn open(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+        limits: wgpu::Limits,
+    ) -> Result<GpuContext> {
+        let info = adapter.get_info();
         let wanted = wgpu::Features::TIMESTAMP_QUERY
             | wgpu::Features::SHADER_FLOAT32_ATOMIC
             | wgpu::Features::PIPELINE_CACHE;
         let features = adapter.features() & wanted;
-        // The adapter's own limits: buffers are sized from them, never from guesses.
-        let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("bidir"),
             required_features: features,

@@ -132,6 +132,7 @@ mod tests {
             crate::gpu::shaders::Pass::ConnectEyeVertices,
             crate::gpu::shaders::SplatMode::Float,
             true,
+            &Default::default(),
         );
         check(
             "PackedMaterial",

@@ -1,6 +1,7 @@
 //! Everything that touches wgpu below the passes: the device, the shared struct layouts,
 //! shader assembly, pipelines and their disk cache, the packed scene buffers and readback.
 
+pub mod binding_parts;
 pub mod context;
 pub mod environment_buffer;
 pub mod layout;

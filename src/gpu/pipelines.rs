@@ -1,5 +1,6 @@
 //! Bind group layouts and compute pipelines for the passes (bindings.wgsl is the other side).
 
+use super::binding_parts::BindingParts;
 use super::shaders::{Pass, SplatMode, pass_source};
 use crate::scene::features::FeatureSet;
 use std::time::Instant;
@@ -14,15 +15,18 @@ pub struct PassPipelines {
 }
 
 /// What the kernels are compiled for: the splat arithmetic, the scene's features (override
-/// constants) and whether the strategy-image bookkeeping exists at all.
+/// constants), whether the strategy-image bookkeeping exists at all, and how the scene's big
+/// arrays are cut over bindings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct KernelConfig {
     pub splat: SplatMode,
     pub features: FeatureSet,
     pub strategies: bool,
+    pub parts: BindingParts,
 }
 
-/// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl).
+/// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl), not
+/// counting the parts of split scene arrays (binding_parts.rs).
 pub const SCENE_BINDINGS: u32 = 9;
 pub const STATE_BINDINGS: u32 = 12;
 
@@ -59,7 +63,11 @@ impl PassPipelines {
             },
             count: None,
         }];
-        scene_entries.extend((1..=SCENE_BINDINGS).map(|b| storage_entry(b, true)));
+        scene_entries.extend(
+            (1..=SCENE_BINDINGS)
+                .chain(config.parts.extra_binding_numbers())
+                .map(|b| storage_entry(b, true)),
+        );
         let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &scene_entries,
@@ -82,7 +90,7 @@ impl PassPipelines {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(pass.entry_point()),
                     source: wgpu::ShaderSource::Wgsl(
-                        pass_source(pass, config.splat, config.strategies).into(),
+                        pass_source(pass, config.splat, config.strategies, &config.parts).into(),
                     ),
                 });
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -1,9 +1,12 @@
 //! Packs a CPU scene into the read-only GPU buffers of bindings.wgsl group 0: BVH nodes,
 //! triangles in BVH order, materials, lights and the light CDF, the textures and vertex
 //! attributes (`texture_buffers.rs` has their layout), and the environment map
-//! (`environment_buffer.rs` has its layout).
+//! (`environment_buffer.rs` has its layout). The arrays that grow with the scene are cut over
+//! several bindings where one binding cannot hold them (`binding_parts.rs`).
 
+use super::binding_parts::{BindingParts, SplitArray};
 use super::layout::{GpuLight, GpuMaterial};
+use super::pipelines::{SCENE_BINDINGS, STATE_BINDINGS};
 use super::texture_buffers;
 use crate::scene::bvh::Bvh;
 use crate::scene::bvh_wide::{WideBvh, WideNode};
@@ -16,14 +19,14 @@ use anyhow::{Result, bail};
 use wgpu::util::DeviceExt;
 
 pub struct SceneBuffers {
-    pub bvh_nodes: wgpu::Buffer,
-    pub tri_geometry: wgpu::Buffer,
-    pub tri_normals: wgpu::Buffer,
+    /// The parts of the arrays that may be split, in [`SplitArray::ALL`] order: BVH nodes,
+    /// triangles, normals, texture words and vertex attributes.
+    pub split: [Vec<wgpu::Buffer>; 5],
+    /// How `split` is cut; the kernels are compiled for it.
+    pub parts: BindingParts,
     pub materials: wgpu::Buffer,
     pub lights: wgpu::Buffer,
     pub light_alias: wgpu::Buffer,
-    pub texture_data: wgpu::Buffer,
-    pub tri_attributes: wgpu::Buffer,
     /// Binding 9: the environment map and its CDFs, or one 0 without a map.
     pub environment: wgpu::Buffer,
     pub light_count: u32,
@@ -201,6 +204,28 @@ impl SceneBuffers {
         ]
     }
 
+    /// Checks every array against the adapter from its count: the arrays that cannot be split
+    /// against one binding, the others against the bindings left for their parts. Returns how
+    /// the latter are cut.
+    pub fn plan_parts(limits: &wgpu::Limits, needs: &[SizeNeed]) -> Result<BindingParts, String> {
+        let gpu = SizeLimits::gpu(
+            limits.max_storage_buffer_binding_size,
+            limits.max_buffer_size,
+        );
+        let is_split = |n: &SizeNeed| SplitArray::ALL.iter().any(|a| a.name() == n.what);
+        let whole: Vec<SizeNeed> = needs.iter().filter(|n| !is_split(n)).copied().collect();
+        check_scene_size(&whole, &gpu)?;
+        let elements = SplitArray::ALL.map(|a| {
+            needs.iter().find(|n| n.what == a.name()).map_or(1, |n| {
+                n.count.saturating_mul(n.bytes_each) / a.element_bytes()
+            })
+        });
+        let spare = limits
+            .max_storage_buffers_per_shader_stage
+            .saturating_sub(SCENE_BINDINGS + STATE_BINDINGS);
+        BindingParts::plan(elements, gpu.per_array, gpu.per_array_name, spare)
+    }
+
     pub fn upload(
         device: &wgpu::Device,
         scene: &Scene,
@@ -211,12 +236,8 @@ impl SceneBuffers {
         let n = scene.triangles.len();
         // Every buffer below must fit the adapter: check from the counts, before the packed
         // copies are allocated or a buffer is created.
-        let l = device.limits();
-        check_scene_size(
-            &Self::needs(scene, wide, set),
-            &SizeLimits::gpu(l.max_storage_buffer_binding_size, l.max_buffer_size),
-        )
-        .map_err(|e| anyhow::anyhow!("{}: the scene does not fit the GPU: {e}", scene.name))?;
+        let parts = Self::plan_parts(&device.limits(), &Self::needs(scene, wide, set))
+            .map_err(|e| anyhow::anyhow!("{}: the scene does not fit the GPU: {e}", scene.name))?;
         let mut bvh_position = vec![0u32; n];
         for (pos, &orig) in bvh.triangle_order.iter().enumerate() {
             bvh_position[orig as usize] = pos as u32;
@@ -278,24 +299,39 @@ impl SceneBuffers {
                 }),
             )
         };
-        Ok(SceneBuffers {
-            bvh_nodes: make("bvh_nodes", bytemuck::cast_slice(&wide.nodes))?,
-            tri_geometry: make("tri_geometry", bytemuck::cast_slice(&geometry))?,
-            tri_normals: make("tri_normals", bytemuck::cast_slice(&normals))?,
-            materials: make("materials", bytemuck::cast_slice(&materials))?,
-            lights: make("lights", bytemuck::cast_slice(&lights))?,
-            light_alias: make("light_alias", bytemuck::cast_slice(&alias))?,
-            texture_data: make(
-                "texture_data",
+        let mut make_parts = |array: SplitArray, data: &[u8]| -> Result<Vec<wgpu::Buffer>> {
+            parts
+                .split(array, data)
+                .into_iter()
+                .enumerate()
+                .map(|(k, part)| match k {
+                    0 => make(array.name(), part),
+                    _ => make(&format!("{}_{k}", array.name()), part),
+                })
+                .collect()
+        };
+        let split = [
+            make_parts(SplitArray::BvhNodes, bytemuck::cast_slice(&wide.nodes))?,
+            make_parts(SplitArray::TriGeometry, bytemuck::cast_slice(&geometry))?,
+            make_parts(SplitArray::TriNormals, bytemuck::cast_slice(&normals))?,
+            make_parts(
+                SplitArray::TextureData,
                 bytemuck::cast_slice(&texture_buffers::texture_data(scene)),
             )?,
-            tri_attributes: make(
-                "tri_attributes",
+            make_parts(
+                SplitArray::TriAttributes,
                 bytemuck::cast_slice(&texture_buffers::triangle_attributes(
                     scene,
                     &bvh.triangle_order,
                 )),
             )?,
+        ];
+        Ok(SceneBuffers {
+            split,
+            parts,
+            materials: make("materials", bytemuck::cast_slice(&materials))?,
+            lights: make("lights", bytemuck::cast_slice(&lights))?,
+            light_alias: make("light_alias", bytemuck::cast_slice(&alias))?,
             environment: make(
                 "environment",
                 bytemuck::cast_slice(&super::environment_buffer::pack_environment(

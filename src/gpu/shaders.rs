@@ -38,6 +38,7 @@ pub mod modules {
         include_str!("../../shaders/pass_resolve_iteration.wgsl");
 }
 
+use super::binding_parts::BindingParts;
 use modules::*;
 
 /// How the atomic splat buffer adds: `atomic<f32>` where the adapter has
@@ -188,14 +189,17 @@ impl Pass {
 
 /// The full WGSL source of a pass, with the given splat module, and with the strategy-image
 /// bookkeeping only when `strategies` is on.
-pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool) -> String {
+/// The scene arrays' accessors follow bindings.wgsl, for the way `parts` cuts the arrays.
+pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool, parts: &BindingParts) -> String {
+    let accessors = parts.wgsl();
     pass.modules()
         .iter()
         .map(|&m| match m {
-            SPLAT_SLOT => splat.module(),
-            STRATEGIES_SLOT if strategies => STRATEGIES,
-            STRATEGIES_SLOT => STRATEGIES_OFF,
-            _ => m,
+            SPLAT_SLOT => splat.module().to_string(),
+            STRATEGIES_SLOT if strategies => STRATEGIES.to_string(),
+            STRATEGIES_SLOT => STRATEGIES_OFF.to_string(),
+            BINDINGS => format!("{BINDINGS}\n{accessors}"),
+            _ => m.to_string(),
         })
         .collect::<Vec<_>>()
         .join("\n")
@@ -216,9 +220,9 @@ pub fn pure_modules() -> String {
     .join("\n")
 }
 
-/// The pure modules plus the scene bindings and queries (BVH traversal, lights), for tests
-/// that trace rays against an uploaded scene.
-pub fn scene_modules() -> String {
+/// The pure modules plus the scene bindings and queries (BVH traversal, lights), for kernels
+/// that trace rays against an uploaded scene cut into `parts`.
+pub fn scene_modules(parts: &BindingParts) -> String {
     [
         COMMON,
         RNG,
@@ -228,6 +232,7 @@ pub fn scene_modules() -> String {
         BSDF_TRANSMISSION,
         MIS,
         BINDINGS,
+        &parts.wgsl(),
         SCENE,
         TEXTURES,
         ENVIRONMENT,
@@ -247,7 +252,7 @@ mod tests {
                 .into_iter()
                 .flat_map(move |m| [(p, m, false), (p, m, true)])
         }) {
-            let src = pass_source(pass, splat, strategies);
+            let src = pass_source(pass, splat, strategies, &BindingParts::default());
             let module = naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{}: {}", pass.entry_point(), e.emit_to_string(&src)));
             let mut validator = naga::valid::Validator::new(

@@ -21,6 +21,7 @@ use super::timing::PassTimer;
 use super::waves::Wave;
 use super::{Algorithm, MisHeuristic};
 use crate::gpu::GpuContext;
+use crate::gpu::binding_parts::BindingParts;
 use crate::gpu::layout::FrameParams;
 use crate::gpu::pipelines::PassPipelines;
 use crate::gpu::scene_buffers::SceneBuffers;
@@ -93,6 +94,9 @@ pub struct SceneBindings<'a> {
     pub state_layout: &'a wgpu::BindGroupLayout,
     pub scene_group: &'a wgpu::BindGroup,
     pub state_group: &'a wgpu::BindGroup,
+    /// How the scene's big arrays are cut: kernels on these groups link
+    /// `shaders::scene_modules(parts)`.
+    pub parts: BindingParts,
 }
 
 pub struct Renderer {
@@ -125,7 +129,7 @@ pub struct Renderer {
     /// Whether the splat pass can produce anything (FeatureSet::splats_possible).
     pub(super) run_splats: bool,
     pub setup: SetupReport,
-    _scene: SceneBuffers,
+    scene_buffers: SceneBuffers,
     /// The path-state buffers only the bind group refers to.
     _state: Vec<wgpu::Buffer>,
 }
@@ -152,7 +156,14 @@ impl Renderer {
         let plan = setup::plan_memory(&settings, splat_mode, &limits, PARAM_SLOTS)?;
         let state = setup::StateBuffers::new(&device, &settings, &plan);
         let params = setup::ParamsBuffer::new(&device, &limits, PARAM_SLOTS);
-        let pipelines = setup::build_pipelines(ctx, splat_mode, features, &settings, &params);
+        let pipelines = setup::build_pipelines(
+            ctx,
+            splat_mode,
+            features,
+            &settings,
+            &params,
+            scene_buffers.parts,
+        );
         let scene_group = setup::scene_group(&device, &pipelines, &params, &scene_buffers);
         let state_group = setup::state_group(&device, &pipelines, &state);
         let base_params = setup::base_params(&settings, scene, &scene_buffers, plan.light_paths);
@@ -212,7 +223,7 @@ impl Renderer {
             samples: 0,
             timer,
             setup,
-            _scene: scene_buffers,
+            scene_buffers,
             _state: state.rest,
         })
     }
@@ -248,6 +259,7 @@ impl Renderer {
             state_layout: &self.pipelines.state_layout,
             scene_group: &self.scene_group,
             state_group: &self.state_group,
+            parts: self.scene_buffers.parts,
         }
     }
 

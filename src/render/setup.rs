@@ -14,6 +14,7 @@ use super::renderer::RenderSettings;
 use super::strategies::StrategyImages;
 use super::waves::{Wave, plan_waves};
 use crate::gpu::GpuContext;
+use crate::gpu::binding_parts::{BindingParts, SplitArray};
 use crate::gpu::layout::{FrameParams, PathVertex};
 use crate::gpu::pipeline_cache::DiskPipelineCache;
 use crate::gpu::pipelines::{
@@ -306,12 +307,14 @@ pub(super) fn build_pipelines(
     features: FeatureSet,
     settings: &RenderSettings,
     params: &ParamsBuffer,
+    parts: BindingParts,
 ) -> PassPipelines {
     let disk_cache = DiskPipelineCache::open(ctx);
     let config = KernelConfig {
         splat,
         features,
         strategies: settings.strategies != StrategyImages::Off,
+        parts,
     };
     let pipelines = PassPipelines::new(
         &ctx.device,
@@ -332,28 +335,32 @@ pub(super) fn scene_group(
     params: &ParamsBuffer,
     scene: &SceneBuffers,
 ) -> wgpu::BindGroup {
+    let mut entries = vec![
+        wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: &params.buffer,
+                offset: 0,
+                size: wgpu::BufferSize::new(params.size),
+            }),
+        },
+        buffer_entry(4, &scene.materials),
+        buffer_entry(5, &scene.lights),
+        buffer_entry(6, &scene.light_alias),
+        buffer_entry(9, &scene.environment),
+    ];
+    for (array, buffers) in SplitArray::ALL.into_iter().zip(&scene.split) {
+        for (part, buffer) in buffers.iter().enumerate() {
+            entries.push(buffer_entry(
+                scene.parts.binding(array, part as u32),
+                buffer,
+            ));
+        }
+    }
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("scene"),
         layout: &pipelines.scene_layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &params.buffer,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(params.size),
-                }),
-            },
-            buffer_entry(1, &scene.bvh_nodes),
-            buffer_entry(2, &scene.tri_geometry),
-            buffer_entry(3, &scene.tri_normals),
-            buffer_entry(4, &scene.materials),
-            buffer_entry(5, &scene.lights),
-            buffer_entry(6, &scene.light_alias),
-            buffer_entry(7, &scene.texture_data),
-            buffer_entry(8, &scene.tri_attributes),
-            buffer_entry(9, &scene.environment),
-        ],
+        entries: &entries,
     })
 }
 

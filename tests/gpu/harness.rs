@@ -74,10 +74,10 @@ fn run(
     // (the device's uncaptured-error handler only records errors, for the renderer to report).
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let group = if renderer.is_some() { 2 } else { 0 };
-    let prelude = if renderer.is_some() {
-        scene_modules()
-    } else {
-        pure_modules()
+    let bindings = renderer.map(|r| r.scene_bindings());
+    let prelude = match &bindings {
+        Some(b) => scene_modules(&b.parts),
+        None => pure_modules(),
     };
     let source = format!("{prelude}\n{kernel}\n{}", wrapper(group, outputs_per_input));
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -88,7 +88,6 @@ fn run(
         label: Some("test io"),
         entries: &[storage_entry(0, true), storage_entry(1, false)],
     });
-    let bindings = renderer.map(|r| r.scene_bindings());
     let layouts: Vec<Option<&wgpu::BindGroupLayout>> = match &bindings {
         Some(b) => vec![
             Some(b.scene_layout),

@@ -1,32 +1,55 @@
-//! A scene too big for the adapter is refused by `SceneBuffers::upload` from its counts, with
-//! an error naming the buffer and the limit, before any buffer is created.
+//! Scenes against the adapter's binding limits. A scene whose arrays exceed one storage
+//! binding is cut over several (`gpu::binding_parts`) and renders the same image, bit for bit
+//! with fixed-point splats, as on a device that holds each array in one binding. A scene that
+//! needs more bindings than the adapter has is refused by `SceneBuffers::upload` from its
+//! counts, with an error naming the arrays and the limits, before any buffer is created.
 
+use crate::gltf_builder::{Gltf, camera_node};
 use crate::harness::ctx;
+use bidir::gpu::GpuContext;
+use bidir::gpu::binding_parts::SplitArray;
+use bidir::gpu::pipelines::{SCENE_BINDINGS, STATE_BINDINGS};
 use bidir::gpu::scene_buffers::SceneBuffers;
-use bidir::scene::LoadOptions;
+use bidir::gpu::shaders::SplatMode;
+use bidir::render::{Algorithm, RenderSettings, Renderer};
 use bidir::scene::builtin::default_scene;
 use bidir::scene::bvh::Bvh;
 use bidir::scene::bvh_wide::WideBvh;
 use bidir::scene::lights::LightSet;
+use bidir::scene::{LoadOptions, Scene};
+use serde_json::json;
 
-/// A second device on the shared adapter, with a 1 MiB storage binding limit.
-fn small_device() -> wgpu::Device {
+const MIB: u32 = 1 << 20;
+
+/// A second context on the shared adapter with a storage binding limit of `mib` MiB and, if
+/// given, a cap on the storage buffers per shader stage (lavapipe has 32: the passes use 21,
+/// which leaves 11 for parts).
+fn small_context(mib: u32, buffers_per_stage: Option<u32>) -> GpuContext {
     let adapter = &ctx().adapter;
+    let full = adapter.limits();
     let limits = wgpu::Limits {
-        max_storage_buffer_binding_size: 1 << 20,
-        ..adapter.limits()
+        max_storage_buffer_binding_size: (mib * MIB) as u64,
+        max_storage_buffers_per_shader_stage: buffers_per_stage
+            .unwrap_or(full.max_storage_buffers_per_shader_stage),
+        ..full
     };
-    let (device, _queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("small limits"),
-        required_limits: limits,
-        ..Default::default()
-    }))
-    .expect("a device with lower limits");
-    device
+    ctx()
+        .with_limits(limits)
+        .expect("a device with lower limits")
+}
+
+fn upload_parts(scene: &Scene, device: &wgpu::Device) -> anyhow::Result<SceneBuffers> {
+    let tris: Vec<_> = (0..scene.triangles.len())
+        .map(|i| scene.triangle_positions(i))
+        .collect();
+    let bvh = Bvh::build(&tris);
+    let wide = WideBvh::from_binary(&bvh).unwrap();
+    let set = LightSet::build(scene);
+    SceneBuffers::upload(device, scene, &bvh, &wide, &set)
 }
 
 #[test]
-fn a_scene_over_the_binding_limit_is_a_clear_error() {
+fn a_scene_over_the_binding_limits_is_a_clear_error() {
     let scene = default_scene(&LoadOptions::default()).unwrap();
     let tris: Vec<_> = (0..scene.triangles.len())
         .map(|i| scene.triangle_positions(i))
@@ -41,19 +64,169 @@ fn a_scene_over_the_binding_limit_is_a_clear_error() {
     // The counted sizes are the real ones.
     let full = SceneBuffers::upload(&ctx().device, &scene, &bvh, &wide, &set).unwrap();
     assert_eq!(full.bytes, sum);
+    assert_eq!(full.parts.extra_bindings(), 0);
 
-    let device = small_device();
-    let msg = match SceneBuffers::upload(&device, &scene, &bvh, &wide, &set) {
-        Ok(_) => panic!("150k triangles do not fit a 1 MiB binding"),
+    // 1 MiB bindings and room for four more: the 164k triangles need more parts than that.
+    let small = small_context(1, Some(SCENE_BINDINGS + STATE_BINDINGS + 4));
+    let msg = match SceneBuffers::upload(&small.device, &scene, &bvh, &wide, &set) {
+        Ok(_) => panic!("150k triangles do not fit 1 MiB bindings with four to spare"),
         Err(e) => format!("{e:#}"),
     };
     for w in [
         "cornell_spheres",
         "does not fit the GPU",
-        "bvh_nodes",
-        "max_storage_buffer_binding_size",
-        "1.0 MiB",
+        "bvh_nodes would need 5.2 MiB in 6 parts",
+        "tri_geometry",
+        "max_storage_buffer_binding_size of 1.0 MiB",
+        "max_storage_buffers_per_shader_stage leaves 4",
     ] {
         assert!(msg.contains(w), "'{w}' missing: {msg}");
+    }
+}
+
+/// A bumpy 128 × 128 floor (32 768 triangles) under a 1024² base-colour texture, lit by a
+/// point light: its triangles, vertex attributes and texels each need several 1 MiB
+/// bindings, where the Cornell box splits its BVH, triangles and normals over 2 MiB ones.
+fn textured_terrain() -> Scene {
+    const N: usize = 128;
+    const T: u32 = 1024;
+    let mut g = Gltf::default();
+    let height = |x: f32, y: f32| 0.08 * (7.0 * x).sin() * (5.0 * y).cos();
+    let (mut p, mut n, mut uv) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..=N {
+        for i in 0..=N {
+            let (x, y) = (
+                2.0 * i as f32 / N as f32 - 1.0,
+                2.0 * j as f32 / N as f32 - 1.0,
+            );
+            let (dx, dy) = (
+                0.56 * (7.0 * x).cos() * (5.0 * y).cos(),
+                -0.4 * (7.0 * x).sin() * (5.0 * y).sin(),
+            );
+            p.push([x, y, height(x, y)]);
+            let len = (dx * dx + dy * dy + 1.0f32).sqrt();
+            n.push([-dx / len, -dy / len, 1.0 / len]);
+            uv.push([i as f32 / N as f32, 1.0 - j as f32 / N as f32]);
+        }
+    }
+    let mut idx = Vec::new();
+    for j in 0..N {
+        for i in 0..N {
+            let v = (j * (N + 1) + i) as u16;
+            let w = (N + 1) as u16;
+            idx.extend([v, v + 1, v + w + 1, v, v + w + 1, v + w]);
+        }
+    }
+    let texels: Vec<[u8; 4]> = (0..T * T)
+        .map(|k| {
+            let h = k.wrapping_mul(2_654_435_761) ^ (k >> 7);
+            [
+                (h >> 3) as u8 | 64,
+                (h >> 11) as u8 | 32,
+                (h >> 19) as u8,
+                255,
+            ]
+        })
+        .collect();
+    g.png("albedo.png", T, T, &texels);
+    let (pos, nor, tex, ind) = (g.floats(&p), g.floats(&n), g.floats(&uv), g.indices(&idx));
+    let (camera, camera_node) = camera_node(1.6);
+    let rest = json!({
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "NORMAL": nor, "TEXCOORD_0": tex},
+            "indices": ind, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"metallicFactor": 0.0, "baseColorTexture": {"index": 0}}}],
+        "images": [{"uri": "albedo.png"}],
+        "textures": [{"source": 0}],
+        "cameras": [camera],
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 3.0}]}},
+        "nodes": [{"mesh": 0}, camera_node,
+            {"translation": [0.4, 0.3, 0.7], "extensions": {"KHR_lights_punctual": {"light": 0}}}],
+    });
+    g.load("textured_terrain", rest, &LoadOptions::default())
+        .unwrap()
+}
+
+/// BPT with fixed-point splats, 32², 4 spp, in one wave: the split changes nothing.
+fn render(ctx: &GpuContext, scene: &Scene) -> (Vec<[f32; 4]>, Renderer) {
+    let settings = RenderSettings {
+        width: 32,
+        height: 32,
+        max_depth: 5,
+        seed: 11,
+        algorithm: Algorithm::Bpt,
+        splat: Some(SplatMode::Fixed),
+        ..Default::default()
+    };
+    let mut r = Renderer::new(ctx, scene, settings).unwrap();
+    assert_eq!(r.setup.waves, 1, "the comparison is of the split alone");
+    r.render_samples(4).unwrap();
+    (r.read_image().unwrap(), r)
+}
+
+#[test]
+fn a_scene_split_over_small_bindings_renders_the_same_image_bit_for_bit() {
+    let cornell = default_scene(&LoadOptions::default()).unwrap();
+    let terrain = textured_terrain();
+    let mut split = [false; 5];
+    for (scene, mib) in [(&cornell, 2), (&terrain, 1)] {
+        let small = small_context(mib, None);
+        let (whole, a) = render(ctx(), scene);
+        let (parts, b) = render(&small, scene);
+        let p = b.scene_bindings().parts;
+        assert_eq!(a.scene_bindings().parts.extra_bindings(), 0);
+        assert!(p.extra_bindings() > 0, "{}: nothing was split", scene.name);
+        for (k, a) in SplitArray::ALL.into_iter().enumerate() {
+            split[k] |= p.parts(a) > 1;
+        }
+        let mean = whole.iter().map(|v| v[0] + v[1] + v[2]).sum::<f32>() / whole.len() as f32;
+        assert!(
+            mean > 0.02,
+            "{}: the image is nearly black ({mean})",
+            scene.name
+        );
+        let differ = whole
+            .iter()
+            .zip(&parts)
+            .filter(|(x, y)| x.map(f32::to_bits) != y.map(f32::to_bits))
+            .count();
+        assert_eq!(
+            differ,
+            0,
+            "{}: {differ} of {} pixels differ once the arrays are split ({p:?})",
+            scene.name,
+            whole.len()
+        );
+    }
+    assert_eq!(
+        split, [true; 5],
+        "every splittable array was split in one of the scenes"
+    );
+}
+
+#[test]
+fn upload_splits_each_array_into_parts_of_at_most_the_binding_limit() {
+    let small = small_context(1, None);
+    let scene = textured_terrain();
+    let buffers = upload_parts(&scene, &small.device).unwrap();
+    for (k, a) in SplitArray::ALL.into_iter().enumerate() {
+        let parts = &buffers.split[k];
+        assert_eq!(parts.len() as u32, buffers.parts.parts(a), "{}", a.name());
+        for (i, b) in parts.iter().enumerate() {
+            assert!(
+                b.size() <= MIB as u64,
+                "{} part {i}: {} bytes",
+                a.name(),
+                b.size()
+            );
+            if i + 1 < parts.len() {
+                assert_eq!(
+                    b.size(),
+                    buffers.parts.elements_per_part(a) * a.element_bytes(),
+                    "{} part {i}",
+                    a.name()
+                );
+            }
+        }
     }
 }

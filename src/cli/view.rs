@@ -41,6 +41,14 @@ pub struct ViewArgs {
     /// Automation: save a screenshot of the window (PNG) before closing.
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
+    /// Testing: destroy the GPU device once the image has this many spp, as a driver reset
+    /// would; the viewer then starts again on a new device.
+    #[arg(long, hide = true)]
+    pub lose_device_after_spp: Option<u32>,
+    /// Testing: with --lose-device-after-spp, go on painting on the lost device until the
+    /// window closes, as after a driver reset between a frame's UI and its painting.
+    #[arg(long, hide = true, requires = "lose_device_after_spp")]
+    pub lose_device_mid_frame: bool,
 }
 
 pub fn run(args: ViewArgs) -> Result<()> {
@@ -79,6 +87,16 @@ pub fn run(args: ViewArgs) -> Result<()> {
         exit_after_seconds: args.exit_after_seconds,
         screenshot: args.screenshot.clone(),
         failure: Default::default(),
+        lose_device_after_spp: args.lose_device_after_spp,
+        lose_device_mid_frame: args.lose_device_mid_frame,
+        handover: Default::default(),
     };
-    crate::viewer::run(ctx, scene, args.scene.scene.clone(), settings, options)
+    crate::viewer::run(
+        ctx,
+        args.transport.adapter.as_deref(),
+        scene,
+        args.scene.scene.clone(),
+        settings,
+        options,
+    )
 }

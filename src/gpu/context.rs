@@ -39,7 +39,7 @@ impl DeviceHealth {
             } else {
                 format!(": {message}")
             };
-            lost.record(format!("the GPU device was lost ({reason:?}){detail}"));
+            lost.record_loss(format!("the GPU device was lost ({reason:?}){detail}"));
         });
         let errors = health.clone();
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
@@ -48,10 +48,24 @@ impl DeviceHealth {
         health
     }
 
-    fn record(&self, problem: String) {
+    /// Records a GPU error (the first one is kept).
+    pub fn record(&self, problem: String) {
         log::error!("{problem}");
         let mut slot = self.first_problem.lock().unwrap_or_else(|p| p.into_inner());
         slot.get_or_insert(problem);
+    }
+
+    /// A loss is the cause of the errors that come before its report (work on a destroyed
+    /// device fails before the lost callback runs), so it replaces them.
+    fn record_loss(&self, problem: String) {
+        log::error!("{problem}");
+        let mut slot = self.first_problem.lock().unwrap_or_else(|p| p.into_inner());
+        if !slot
+            .as_deref()
+            .is_some_and(|p| p.starts_with("the GPU device was lost"))
+        {
+            *slot = Some(problem);
+        }
     }
 
     /// The first problem reported, if any.

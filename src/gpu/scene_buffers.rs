@@ -238,6 +238,18 @@ impl SceneBuffers {
         // copies are allocated or a buffer is created.
         let parts = Self::plan_parts(&device.limits(), &Self::needs(scene, wide, set))
             .map_err(|e| anyhow::anyhow!("{}: the scene does not fit the GPU: {e}", scene.name))?;
+        if parts.extra_bindings() > 0 {
+            let cut: Vec<String> = SplitArray::ALL
+                .into_iter()
+                .filter(|&a| parts.parts(a) > 1)
+                .map(|a| format!("{} in {} parts", a.name(), parts.parts(a)))
+                .collect();
+            log::info!(
+                "{}: over one storage binding, so {}",
+                scene.name,
+                cut.join(", ")
+            );
+        }
         let mut bvh_position = vec![0u32; n];
         for (pos, &orig) in bvh.triangle_order.iter().enumerate() {
             bvh_position[orig as usize] = pos as u32;

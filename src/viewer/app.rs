@@ -5,6 +5,7 @@
 //! [`ViewerApp::frame`] is the whole frame, so the eframe window and the kittest harness run
 //! exactly the same code.
 
+use super::device_loss::{Choice, Lost, Resume};
 use super::display::{DisplayPass, DisplayTarget, Layout, Tonemapper, View};
 use super::render_thread::RenderThread;
 use super::session::Session;
@@ -33,6 +34,16 @@ pub struct ViewerOptions {
     /// Automation: where the window leaves the error that made it close, so the process
     /// can exit non-zero.
     pub failure: Arc<Mutex<Option<String>>>,
+    /// Automation: destroy the device once the image has this many spp, standing in for a
+    /// driver reset (the first device only).
+    pub lose_device_after_spp: Option<u32>,
+    /// Automation: after the loss, go on drawing the UI until the window closes, so that
+    /// egui paints on the lost device as it does when a driver reset comes between a frame's
+    /// UI and its painting (device_loss::run_window catches what egui does then).
+    pub lose_device_mid_frame: bool,
+    /// Where a window whose device was lost leaves what the next window needs
+    /// (device_loss.rs); `viewer::run` opens that one on a new device.
+    pub handover: Arc<Mutex<Option<Resume>>>,
 }
 
 /// What the display texture last showed, to redraw it only when something changed.
@@ -72,6 +83,8 @@ pub struct ViewerApp {
     summary_printed: bool,
     /// Settings changed by a slider still being dragged: applied when it is let go.
     pub(super) pending_settings: Option<RenderSettings>,
+    /// On a window opened after a device loss: what was lost, until the user chooses.
+    pub(super) lost: Option<Lost>,
     /// Declared last: dropped (stopped and joined) after nothing else needs the session.
     _render_thread: RenderThread,
 }
@@ -80,20 +93,37 @@ impl ViewerApp {
     pub fn new(
         ctx: Arc<GpuContext>,
         render_state: egui_wgpu::RenderState,
-        scene: Scene,
+        scene: impl Into<Arc<Scene>>,
         scene_path: Option<PathBuf>,
         settings: RenderSettings,
         options: ViewerOptions,
     ) -> ViewerApp {
-        let budget = if options.frame_budget.is_zero() {
-            Duration::from_millis(40)
-        } else {
-            options.frame_budget
-        };
+        let budget = frame_budget(&options);
+        let session = Session::new(ctx, scene.into(), scene_path, settings, budget);
+        Self::with_session(session, render_state, options, None)
+    }
+
+    /// The window after a device loss, on the new device: it shows what was lost and builds
+    /// nothing until the user starts again.
+    pub fn resumed(
+        ctx: Arc<GpuContext>,
+        render_state: egui_wgpu::RenderState,
+        resume: Resume,
+        options: ViewerOptions,
+    ) -> ViewerApp {
+        let lost = resume.lost.clone();
+        let session = Session::resumed(ctx, resume, frame_budget(&options));
+        Self::with_session(session, render_state, options, Some(lost))
+    }
+
+    fn with_session(
+        session: Session,
+        render_state: egui_wgpu::RenderState,
+        options: ViewerOptions,
+        lost: Option<Lost>,
+    ) -> ViewerApp {
         let display = DisplayPass::new(&render_state.device);
-        let session = Arc::new(Mutex::new(Session::new(
-            ctx, scene, scene_path, settings, budget,
-        )));
+        let session = Arc::new(Mutex::new(session));
         let repaint = Arc::new(Mutex::new(None));
         ViewerApp {
             _render_thread: RenderThread::spawn(session.clone(), repaint.clone()),
@@ -119,6 +149,7 @@ impl ViewerApp {
             closing: false,
             summary_printed: false,
             pending_settings: None,
+            lost,
         }
     }
 
@@ -178,6 +209,12 @@ impl ViewerApp {
         }
         let shared = self.session.clone();
         let mut session = shared.lock();
+        if self.device_lost(&session, ui) {
+            // Nothing more is drawn on the lost device.
+            if std::env::var_os("BIDIR_RACE").is_none() {
+                return;
+            }
+        }
         self.refresh_display(&session);
 
         super::files::handle_dropped_files(self, &mut session, ui);
@@ -187,6 +224,7 @@ impl ViewerApp {
         egui::CentralPanel::default()
             .show(ui, |ui| super::image_view::show(self, &mut session, ui));
         super::files::show_dialog(self, &mut session, ui);
+        self.after_device_loss(&mut session, ui);
         self.automation(&session, ui);
         let building = session.building().is_some();
         if session.renderer().is_some() && !building && !session.paused() {
@@ -267,6 +305,59 @@ impl ViewerApp {
         self.shown = Some(shown);
     }
 
+    /// Whether the device is lost. The first frame that sees it hands the session over and
+    /// closes the window (the next one opens on a new device). `--lose-device-after-spp`
+    /// destroys the device here, on the UI thread, so that the frame that follows paints
+    /// nothing on it.
+    fn device_lost(&mut self, session: &Session, ui: &egui::Ui) -> bool {
+        if let Some(spp) = self.options.lose_device_after_spp
+            && session.spp() >= spp
+        {
+            log::warn!("--lose-device-after-spp: destroying the GPU device at {spp} spp");
+            self.options.lose_device_after_spp = None;
+            let device = &session.gpu().device;
+            device.destroy();
+            // The loss is reported from the device's maintenance: let it run now.
+            let _ = device.poll(wgpu::PollType::Poll);
+        }
+        let Some(problem) = session.device_problem() else {
+            return false;
+        };
+        if !self.closing {
+            log::error!("{problem}: the viewer starts again on a new device");
+            *self.options.handover.lock() = Some(session.hand_over(problem));
+            self.closing = true;
+            self.summary_printed = true;
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        true
+    }
+
+    /// In the window opened after a device loss: the dialog until the user chooses.
+    fn after_device_loss(&mut self, session: &mut Session, ui: &egui::Ui) {
+        if let Some(lost) = &self.lost {
+            let automated = self.options.exit_after_frames.is_some()
+                || self.options.exit_after_seconds.is_some();
+            let adapter = session.gpu().adapter_label();
+            let choice = match automated {
+                true => Choice::StartAgain,
+                false => super::device_loss::dialog(ui.ctx(), lost, &adapter),
+            };
+            match choice {
+                Choice::Undecided => {}
+                Choice::StartAgain => {
+                    log::info!("starting again on {adapter} after the device loss");
+                    self.lost = None;
+                    session.start_again();
+                }
+                Choice::Quit => {
+                    self.lost = None;
+                    ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+        }
+    }
+
     /// `--exit-after-frames` and `--screenshot`: for the smoke test and for measurements.
     fn automation(&mut self, session: &Session, ui: &egui::Ui) {
         let (frames, seconds) = (
@@ -329,6 +420,28 @@ impl ViewerApp {
             s.samples_per_second() * 1e-6,
             self.stats.summary()
         )
+    }
+}
+
+impl Drop for ViewerApp {
+    /// A window unwound by egui's painter on a lost device (device_loss::run_window) still
+    /// hands its session over.
+    fn drop(&mut self) {
+        if !std::thread::panicking() || self.options.handover.lock().is_some() {
+            return;
+        }
+        let session = self.session.lock();
+        if let Some(problem) = session.device_problem() {
+            *self.options.handover.lock() = Some(session.hand_over(problem));
+        }
+    }
+}
+
+fn frame_budget(options: &ViewerOptions) -> Duration {
+    if options.frame_budget.is_zero() {
+        Duration::from_millis(40)
+    } else {
+        options.frame_budget
     }
 }
 

@@ -8,6 +8,7 @@
 //! Changes that are parameters only (camera, MIS heuristic) restart the accumulation in place.
 
 use super::budget::ChunkBudget;
+use super::device_loss::{Lost, Resume};
 use super::orbit::OrbitCamera;
 use crate::gpu::GpuContext;
 use crate::render::stepping::StepOutcome;
@@ -55,14 +56,63 @@ impl Session {
     /// Starts a session and the first build.
     pub fn new(
         ctx: Arc<GpuContext>,
-        scene: Scene,
+        scene: Arc<Scene>,
         scene_path: Option<PathBuf>,
         settings: RenderSettings,
         frame_budget: Duration,
     ) -> Session {
-        let scene = Arc::new(scene);
+        let mut s = Self::idle(ctx, scene, scene_path, settings, frame_budget);
+        s.build(s.scene.clone(), s.scene_path.clone(), true);
+        s
+    }
+
+    /// A session on a new device after the last one was lost: the scene, settings and camera
+    /// of the lost one, and no renderer until [`Session::start_again`].
+    pub fn resumed(ctx: Arc<GpuContext>, resume: Resume, frame_budget: Duration) -> Session {
+        let mut s = Self::idle(
+            ctx,
+            resume.scene,
+            resume.path,
+            resume.settings,
+            frame_budget,
+        );
+        s.camera = resume.camera;
+        s
+    }
+
+    /// Builds a renderer for the session's scene, settings and camera (after a device loss).
+    pub fn start_again(&mut self) {
+        self.build(self.scene.clone(), self.scene_path.clone(), false);
+    }
+
+    /// What the next window needs to go on after this session's device was lost.
+    pub fn hand_over(&self, problem: String) -> Resume {
+        Resume {
+            scene: self.scene.clone(),
+            path: self.scene_path.clone(),
+            settings: self.settings.clone(),
+            camera: self.camera.clone(),
+            lost: Lost {
+                problem,
+                spp: self.spp(),
+            },
+        }
+    }
+
+    /// The device's loss or first GPU error, once wgpu has reported one.
+    pub fn device_problem(&self) -> Option<String> {
+        self.ctx.health.problem()
+    }
+
+    fn idle(
+        ctx: Arc<GpuContext>,
+        scene: Arc<Scene>,
+        scene_path: Option<PathBuf>,
+        settings: RenderSettings,
+        frame_budget: Duration,
+    ) -> Session {
         let camera = OrbitCamera::from_camera(&scene.camera, &scene.bounds);
-        let mut s = Session {
+        Session {
             ctx,
             scene: scene.clone(),
             scene_path,
@@ -76,9 +126,7 @@ impl Session {
             last_frame: None,
             error: None,
             generation: 0,
-        };
-        s.build(scene, s.scene_path.clone(), true);
-        s
+        }
     }
 
     /// Runs `job` (a renderer build) on a worker thread with the current settings; `poll`

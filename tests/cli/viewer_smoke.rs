@@ -47,22 +47,69 @@ fn start_xvfb() -> Option<Xvfb> {
     })
 }
 
-#[test]
-fn the_viewer_window_renders_screenshots_and_exits_cleanly() {
-    let Some(x) = start_xvfb() else {
+/// Xvfb, or None after saying why the test did not run (a failure where CI requires it).
+fn xvfb_or_skip() -> Option<Xvfb> {
+    let x = start_xvfb();
+    if x.is_none() {
         assert!(
             std::env::var_os("BIDIR_REQUIRE_XVFB").is_none(),
             "BIDIR_REQUIRE_XVFB is set but Xvfb did not start"
         );
         eprintln!(
-            "SKIPPED: Xvfb is not installed (apt-get install xvfb), so the window smoke test did not run"
+            "SKIPPED: Xvfb is not installed (apt-get install xvfb), so the window test did not run"
         );
+    }
+    x
+}
+
+/// Runs `bidir view ARGS` on the Xvfb display in `dir`, within 240 s.
+fn view(x: &Xvfb, dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bidir"))
+        .arg("view")
+        .args(args)
+        .current_dir(dir)
+        .env("DISPLAY", &x.display)
+        .env("XDG_RUNTIME_DIR", dir)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start bidir view");
+    let start = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if start.elapsed() > Duration::from_secs(240) {
+            let _ = child.kill();
+            panic!("bidir view did not exit within 240 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// The spp of the summary line "BPT at 128x128: N spp in T s, …".
+fn summary_spp(stdout: &str) -> u32 {
+    let summary = stdout.lines().last().unwrap_or_default();
+    summary
+        .split(": ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no spp in the summary: {stdout}"))
+}
+
+#[test]
+fn the_viewer_window_renders_screenshots_and_exits_cleanly() {
+    let Some(x) = xvfb_or_skip() else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_bidir"))
-        .args([
-            "view",
+    let out = view(
+        &x,
+        dir.path(),
+        &[
             "--width",
             "128",
             "--height",
@@ -75,27 +122,9 @@ fn the_viewer_window_renders_screenshots_and_exits_cleanly() {
             "100",
             "--screenshot",
             "shot.png",
-        ])
-        .current_dir(dir.path())
-        .env("DISPLAY", &x.display)
-        .env("XDG_RUNTIME_DIR", dir.path())
-        .env_remove("WAYLAND_DISPLAY")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start bidir view");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > Duration::from_secs(240) {
-            let _ = child.kill();
-            panic!("bidir view did not exit within 240 s");
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let out = child.wait_with_output().unwrap();
+        ],
+    );
+    let status = out.status;
     let stdout = String::from_utf8_lossy(&out.stdout);
     let err = stderr(&out);
     assert!(status.success(), "bidir view failed: {err}");
@@ -103,12 +132,7 @@ fn the_viewer_window_renders_screenshots_and_exits_cleanly() {
     // "BPT at 128x128: N spp in T s, R M samples/s; F frames, frame time …"
     let summary = stdout.lines().last().unwrap_or_default();
     eprintln!("{summary}");
-    let spp: u32 = summary
-        .split(": ")
-        .nth(1)
-        .and_then(|s| s.split(' ').next())
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| panic!("no spp in the summary: {stdout}"));
+    let spp = summary_spp(&stdout);
     assert!(spp >= 1, "nothing accumulated: {summary}");
     assert!(summary.contains("frame time while rendering"), "{summary}");
 
@@ -143,6 +167,68 @@ fn the_viewer_window_renders_screenshots_and_exits_cleanly() {
         reds > 200,
         "no red wall in the screenshot ({reds} red pixels)"
     );
+}
+
+/// A lost device (`Device::destroy` standing in for a driver reset), detected by the UI before
+/// it paints, and with egui painting on the lost device (egui-wgpu 0.37 may panic then, and the
+/// viewer catches it): either way the window closes, one opens on a new device, renders there
+/// and exits cleanly.
+#[test]
+fn after_a_device_loss_the_viewer_starts_again_on_a_new_device() {
+    let Some(x) = xvfb_or_skip() else {
+        return;
+    };
+    for mid_frame in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut args = vec![
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--max-depth",
+            "3",
+            "--exit-after-seconds",
+            "2",
+            "--lose-device-after-spp",
+            "2",
+        ];
+        if mid_frame {
+            args.push("--lose-device-mid-frame");
+        }
+        let out = view(&x, dir.path(), &args);
+        let err = stderr(&out);
+        assert!(out.status.success(), "mid-frame {mid_frame}: {err}");
+        for w in [
+            "destroying the GPU device at 2 spp",
+            "the GPU device was lost (Destroyed): a new window opens on a new device",
+            "starting again on",
+        ] {
+            assert!(
+                err.contains(w),
+                "mid-frame {mid_frame}: '{w}' missing: {err}"
+            );
+        }
+        if !mid_frame {
+            assert!(
+                !err.contains("the window stopped after"),
+                "a loss seen by the UI reached egui's painter: {err}"
+            );
+        }
+        eprintln!(
+            "mid-frame {mid_frame}: egui's painter {} on the lost device",
+            if err.contains("the window stopped after") {
+                "panicked (caught)"
+            } else {
+                "did not panic"
+            }
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let spp = summary_spp(&stdout);
+        assert!(
+            spp >= 1,
+            "mid-frame {mid_frame}: nothing accumulated on the new device: {stdout}"
+        );
+    }
 }
 
 #[test]

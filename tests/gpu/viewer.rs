@@ -18,17 +18,97 @@ use wgpu::util::DeviceExt;
 const SIZE: u32 = 32;
 
 fn render_state() -> egui_wgpu::RenderState {
+    render_state_on(ctx())
+}
+
+fn render_state_on(gpu: &bidir::gpu::GpuContext) -> egui_wgpu::RenderState {
     let config = egui_wgpu::WgpuConfiguration {
-        wgpu_setup: wgpu_setup(ctx()),
+        wgpu_setup: wgpu_setup(gpu),
         ..Default::default()
     };
     pollster::block_on(egui_wgpu::RenderState::create(
         &config,
-        &ctx().instance,
+        &gpu.instance,
         None,
         egui_wgpu::RendererOptions::PREDICTABLE,
     ))
     .expect("an egui-wgpu renderer on the test device")
+}
+
+fn harness_on(app: ViewerApp, render_state: egui_wgpu::RenderState) -> Harness<'static, ViewerApp> {
+    Harness::builder()
+        .with_size(egui::vec2(720.0, 560.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
+            render_state,
+        ))
+        .build_ui_state(|ui, app: &mut ViewerApp| app.frame(ui), app)
+}
+
+/// A device loss (`Device::destroy` on a device of its own): the window hands its scene,
+/// settings, camera and spp over; the window on a new device shows the loss and builds
+/// nothing until "Start again" is clicked, then renders with the camera it was handed.
+#[test]
+fn a_lost_device_is_handed_over_and_the_new_window_offers_to_start_again() {
+    let settings = RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        max_depth: 3,
+        algorithm: Algorithm::Pt,
+        ..Default::default()
+    };
+    let options = ViewerOptions {
+        frame_budget: Duration::from_millis(20),
+        ..Default::default()
+    };
+    let lost_gpu = Arc::new(ctx().with_limits(ctx().adapter.limits()).unwrap());
+    let state = render_state_on(&lost_gpu);
+    let app = ViewerApp::new(
+        lost_gpu.clone(),
+        state.clone(),
+        default_scene(&LoadOptions::default()).unwrap(),
+        None,
+        settings.clone(),
+        options.clone(),
+    );
+    let mut h = harness_on(app, state);
+    wait_until(&mut h, "1 spp", |a| a.session().spp() >= 1);
+    let camera = h.state().session().camera().clone();
+    assert!(options.handover.lock().is_none());
+    lost_gpu.device.destroy();
+    let _ = lost_gpu.device.poll(wgpu::PollType::Poll);
+    h.step();
+    let resume = options
+        .handover
+        .lock()
+        .take()
+        .expect("the window handed its session over");
+    assert!(
+        resume.lost.problem.contains("lost"),
+        "{}",
+        resume.lost.problem
+    );
+    assert!(resume.lost.spp >= 1);
+    assert_eq!(resume.camera, camera);
+    assert_eq!(resume.settings, settings);
+    drop(h);
+
+    let gpu = Arc::new(ctx().with_limits(ctx().adapter.limits()).unwrap());
+    let state = render_state_on(&gpu);
+    let app = ViewerApp::resumed(gpu, state.clone(), resume, options);
+    let mut h = harness_on(app, state);
+    h.run_steps(3);
+    h.get_by_label_contains("The image had");
+    assert!(h.state().session().renderer().is_none());
+    assert!(
+        h.state().session().building().is_none(),
+        "built before the user chose"
+    );
+    h.get_by_label("Start again on the new device").click();
+    wait_until(&mut h, "1 spp on the new device", |a| {
+        a.session().spp() >= 1
+    });
+    assert_eq!(h.state().session().camera(), &camera);
+    assert!(h.query_by_label("Start again on the new device").is_none());
 }
 
 fn harness(algorithm: Algorithm) -> Harness<'static, ViewerApp> {

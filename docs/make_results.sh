@@ -91,6 +91,15 @@ samples_per_second() { # scene, algorithm (upper case): the samples/s column of 
     grep '^|' "$out/kernels_$scene/report.md"
     echo
   done
+  if [ -f docs/results/size-sweep.md ]; then
+    # The sweep takes a while and has its own script: its last table is included as it is.
+    echo "## Cost against size"
+    echo
+    echo "From \`docs/results/size-sweep.md\`, which \`bash docs/size_sweep.sh 16\` wrote:"
+    echo
+    sed -n '2,$p' docs/results/size-sweep.md
+    echo
+  fi
   echo "## Against other renderers on this machine"
   echo
   echo "cornell_spheres, 256², max depth 8, pixel samples per second. The other renderers' figures"

@@ -56,7 +56,8 @@ struct WideNode {
 @group(1) @binding(6) var<storage, read_write> light_path_lengths: array<u32>;
 // This iteration's eye estimate of each image pixel (all strategies with t ≥ 2).
 @group(1) @binding(7) var<storage, read_write> eye_image: array<vec4<f32>>;
-// Binding 8, the atomic splat buffer, is declared by splat_float.wgsl or splat_fixed.wgsl.
+// Binding 8, the atomic splat buffer, is declared by splat_float.wgsl or splat_fixed.wgsl, and
+// so is binding 12, the second half of the fixed-point splats (unused with float splats).
 // Binding 9: the per-technique running means of the strategy images (see strategies.wgsl).
 @group(1) @binding(9) var<storage, read_write> strategy_means: array<vec4<f32>>;
 // Bindings 10 and 11: per pixel, the compensated mean's block base B and residual sum R

@@ -28,7 +28,7 @@ pub struct KernelConfig {
 /// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl), not
 /// counting the parts of split scene arrays (binding_parts.rs).
 pub const SCENE_BINDINGS: u32 = 9;
-pub const STATE_BINDINGS: u32 = 12;
+pub const STATE_BINDINGS: u32 = 13;
 
 /// A compute-visible storage buffer entry of a bind group layout.
 pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {

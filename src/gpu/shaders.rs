@@ -60,9 +60,16 @@ impl SplatMode {
 
     /// Bytes per splat entry (three channels).
     pub fn entry_bytes(self) -> u64 {
+        let [main, blue] = self.binding_entry_bytes();
+        main + blue
+    }
+
+    /// Bytes per entry in each of the two splat bindings (8 and 12): fixed point keeps B's
+    /// pair apart so that neither binding needs more than 16 bytes an entry.
+    pub fn binding_entry_bytes(self) -> [u64; 2] {
         match self {
-            SplatMode::Float => 12,
-            SplatMode::Fixed => 24,
+            SplatMode::Float => [12, 0],
+            SplatMode::Fixed => [16, 8],
         }
     }
 }

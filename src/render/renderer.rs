@@ -113,6 +113,7 @@ pub struct Renderer {
     pub(super) state_group: wgpu::BindGroup,
     pub(super) accumulation: wgpu::Buffer,
     splats: wgpu::Buffer,
+    splats_blue: wgpu::Buffer,
     pub(super) strategy_means: wgpu::Buffer,
     pub(super) counters: wgpu::Buffer,
     pub(super) counters_staging: wgpu::Buffer,
@@ -213,6 +214,7 @@ impl Renderer {
             state_group,
             accumulation: state.accumulation,
             splats: state.splats,
+            splats_blue: state.splats_blue,
             strategy_means: state.strategy_means,
             counters: state.counters,
             counters_staging: state.counters_staging,
@@ -274,6 +276,7 @@ impl Renderer {
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.clear_buffer(&self.accumulation, 0, None);
         encoder.clear_buffer(&self.splats, 0, None);
+        encoder.clear_buffer(&self.splats_blue, 0, None);
         encoder.clear_buffer(&self.strategy_means, 0, None);
         self.queue.submit([encoder.finish()]);
     }

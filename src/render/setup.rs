@@ -131,7 +131,8 @@ pub(super) struct MemoryPlan {
     pub accumulation_bytes: u64,
     pub wave_pixels: u64,
     pub wave_lights: u64,
-    pub splat_bytes: u64,
+    /// The splat bindings 8 and 12 (splat_fixed.wgsl splits its pairs over both).
+    pub splat_bytes: [u64; 2],
     pub strategy_bytes: u64,
 }
 
@@ -179,11 +180,14 @@ pub(super) fn plan_memory(
     let wave_pixels = waves.iter().map(|w| w.pixels as u64).max().unwrap_or(0);
     let wave_lights = waves.iter().map(|w| w.lights as u64).max().unwrap_or(0);
     let splat_regions = 1 + 2 * settings.strategies.techniques().len() as u64;
-    let splat_bytes = splat_regions * pixels * splat_mode.entry_bytes();
+    let splat_bytes = splat_mode
+        .binding_entry_bytes()
+        .map(|b| splat_regions * pixels * b);
     let strategy_bytes = (splat_regions - 1) * pixels * 16;
-    if splat_bytes.max(strategy_bytes) > binding_limit {
+    if splat_bytes[0].max(strategy_bytes) > binding_limit {
         // The largest image of the same aspect ratio whose splat buffer fits.
-        let per_pixel = (splat_regions * splat_mode.entry_bytes()).max((splat_regions - 1) * 16);
+        let per_pixel =
+            (splat_regions * splat_mode.binding_entry_bytes()[0]).max((splat_regions - 1) * 16);
         let fit = (binding_limit / per_pixel) as f64;
         let aspect = settings.width as f64 / settings.height as f64;
         let h = (fit / aspect).sqrt().floor();
@@ -197,7 +201,7 @@ pub(super) fn plan_memory(
             "{what} at {}×{} needs {} MiB of splat buffer, over this adapter's storage binding limit of {} MiB; at this aspect ratio {w}×{h} fits",
             settings.width,
             settings.height,
-            splat_bytes.max(strategy_bytes) >> 20,
+            splat_bytes[0].max(strategy_bytes) >> 20,
             binding_limit >> 20
         );
     }
@@ -219,6 +223,8 @@ pub(super) struct StateBuffers {
     pub accumulation: wgpu::Buffer,
     pub counters: wgpu::Buffer,
     pub splats: wgpu::Buffer,
+    /// Binding 12: fixed-point splats' B pairs (a dummy with float splats).
+    pub splats_blue: wgpu::Buffer,
     pub strategy_means: wgpu::Buffer,
     pub counters_staging: wgpu::Buffer,
     /// Bindings 0, 1, 2, 5, 6, 7, 10: used by the passes only.
@@ -253,7 +259,8 @@ impl StateBuffers {
         StateBuffers {
             accumulation: storage("accumulation", pixels * 16),
             counters: storage("counters", COUNTER_SLOTS * 4),
-            splats: storage("splats", plan.splat_bytes),
+            splats: storage("splats", plan.splat_bytes[0]),
+            splats_blue: storage("splats_blue", plan.splat_bytes[1]),
             strategy_means: storage("strategy_means", plan.strategy_bytes),
             counters_staging: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("counters staging"),
@@ -395,6 +402,7 @@ pub(super) fn state_group(
             buffer_entry(9, &s.strategy_means),
             buffer_entry(10, blocks),
             buffer_entry(11, residuals),
+            buffer_entry(12, &s.splats_blue),
         ],
     })
 }
@@ -480,15 +488,18 @@ mod tests {
 
     #[test]
     fn a_4k_image_fits_bindings_of_128_mib() {
-        for algo in [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt] {
-            let plan = plan_memory(
-                &settings(3840, 2160, algo),
-                SplatMode::Float,
-                &limits_of(128),
-                64,
-            )
-            .expect("3840×2160 fits");
+        for (algo, splat) in [Algorithm::Pt, Algorithm::Lt, Algorithm::Bpt]
+            .into_iter()
+            .flat_map(|a| [(a, SplatMode::Float), (a, SplatMode::Fixed)])
+        {
+            let plan = plan_memory(&settings(3840, 2160, algo), splat, &limits_of(128), 64)
+                .unwrap_or_else(|e| panic!("3840×2160 with {splat:?} splats: {e}"));
             assert!(plan.accumulation_bytes <= 128 << 20);
+            assert!(plan.splat_bytes.iter().all(|&b| b <= 128 << 20));
+            assert_eq!(
+                plan.splat_bytes.iter().sum::<u64>(),
+                3840 * 2160 * splat.entry_bytes()
+            );
             assert!(
                 plan.waves.len() > 1,
                 "{algo:?}: the subpaths need waves at 4K"

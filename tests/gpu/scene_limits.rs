@@ -22,8 +22,8 @@ use serde_json::json;
 const MIB: u32 = 1 << 20;
 
 /// A second context on the shared adapter with a storage binding limit of `mib` MiB and, if
-/// given, a cap on the storage buffers per shader stage (lavapipe has 32: the passes use 21,
-/// which leaves 11 for parts).
+/// given, a cap on the storage buffers per shader stage (lavapipe has 32: the passes use 22,
+/// which leaves 10 for parts).
 fn small_context(mib: u32, buffers_per_stage: Option<u32>) -> GpuContext {
     let adapter = &ctx().adapter;
     let full = adapter.limits();

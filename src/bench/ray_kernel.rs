@@ -265,14 +265,7 @@ mod tests {
     #[test]
     fn kernel_validates_with_naga() {
         let src = kernel_source(&BindingParts::default());
-        let module = naga::front::wgsl::parse_str(&src)
-            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        let module = crate::gpu::shaders::validated_module(&src, Default::default());
         for q in Query::ALL {
             assert!(
                 module

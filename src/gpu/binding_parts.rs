@@ -327,14 +327,7 @@ mod tests {
             crate::gpu::shaders::modules::BINDINGS,
             p.wgsl()
         );
-        let module = naga::front::wgsl::parse_str(&src)
-            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        crate::gpu::shaders::validated_module(&src, Default::default());
         let w = p.wgsl();
         assert!(w.contains("let part = i >> 2u;"), "{w}");
         assert!(w.contains("return bvh_nodes_2[j];"), "{w}");

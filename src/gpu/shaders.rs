@@ -248,28 +248,40 @@ pub fn scene_modules(parts: &BindingParts) -> String {
     .join("\n")
 }
 
+/// Parses and validates WGSL with naga, panicking with its report (for unit tests).
+#[cfg(test)]
+pub fn validated_module(src: &str, capabilities: naga::valid::Capabilities) -> naga::Module {
+    let module =
+        naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
+    module
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn every_pass_validates_with_naga() {
-        for (pass, splat, strategies) in Pass::ALL.into_iter().flat_map(|p| {
+        // Whole arrays, and every split array in several parts.
+        let split = BindingParts::plan([9, 65, 32, 300, 90], 1000, "limit", 20).unwrap();
+        assert_eq!(split.extra_bindings(), 8);
+        for (pass, splat, strategies, parts) in Pass::ALL.into_iter().flat_map(|p| {
             [SplatMode::Float, SplatMode::Fixed]
                 .into_iter()
                 .flat_map(move |m| [(p, m, false), (p, m, true)])
+                .flat_map(move |(p, m, st)| {
+                    [(p, m, st, BindingParts::default()), (p, m, st, split)]
+                })
         }) {
-            let src = pass_source(pass, splat, strategies, &BindingParts::default());
-            let module = naga::front::wgsl::parse_str(&src)
-                .unwrap_or_else(|e| panic!("{}: {}", pass.entry_point(), e.emit_to_string(&src)));
-            let mut validator = naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
+            let src = pass_source(pass, splat, strategies, &parts);
+            let module = validated_module(
+                &src,
                 naga::valid::Capabilities::default()
                     | naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC,
             );
-            validator
-                .validate(&module)
-                .unwrap_or_else(|e| panic!("{}: {}", pass.entry_point(), e.emit_to_string(&src)));
             assert!(
                 module
                     .entry_points

@@ -76,7 +76,13 @@ fn a_lost_device_is_handed_over_and_the_new_window_offers_to_start_again() {
     assert!(options.handover.lock().is_none());
     lost_gpu.device.destroy();
     let _ = lost_gpu.device.poll(wgpu::PollType::Poll);
-    h.step();
+    // wgpu reports the loss once the device's work in flight has been maintained: a few
+    // frames when the render thread had a chunk queued.
+    let (handover, gpu) = (options.handover.clone(), lost_gpu.clone());
+    wait_until(&mut h, "the window hands its session over", move |_| {
+        let _ = gpu.device.poll(wgpu::PollType::Poll);
+        handover.lock().is_some()
+    });
     let resume = options
         .handover
         .lock()

@@ -61,11 +61,13 @@ pub fn prepare(scene: &Scene, options: RaySetOptions) -> Result<Prepared> {
 }
 
 /// Times both queries over each set on `ctx` (`runs` timed dispatches each) and checks up
-/// to `check_sample` answers per set and query against the CPU BVH.
+/// to `check_sample` answers per set and query against the CPU BVH. The GPU traverses the
+/// wide collapse of `gpu_bvh` (the prepared one, or another builder's tree).
 pub fn run(
     ctx: &GpuContext,
     scene: &Scene,
     prepared: &Prepared,
+    gpu_bvh: Bvh,
     runs: u32,
     check_sample: usize,
 ) -> Result<BenchReport> {
@@ -75,7 +77,7 @@ pub fn run(
         height: 8,
         ..Default::default()
     };
-    let renderer = Renderer::new(ctx, scene, settings)?;
+    let renderer = Renderer::with_bvh(ctx, scene, settings, gpu_bvh)?;
     let kernel = RayKernel::new(ctx, &renderer)?;
     let reference = check::Reference {
         triangles: &prepared.triangles,

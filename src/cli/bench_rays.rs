@@ -97,7 +97,8 @@ pub fn run(args: BenchRaysArgs) -> Result<()> {
         ray_file::write(path, &prepared.sets)?;
         log::info!("wrote the ray sets to {}", path.display());
     }
-    let report = bench::run(&ctx, &scene, &prepared, args.runs, args.check_rays)?;
+    let gpu_bvh = prepared.bvh.clone();
+    let report = bench::run(&ctx, &scene, &prepared, gpu_bvh, args.runs, args.check_rays)?;
     print!("{}", report.table());
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&report)?;

@@ -27,6 +27,7 @@ use crate::gpu::pipelines::PassPipelines;
 use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
+use crate::scene::bvh::Bvh;
 use crate::scene::features::{FeatureSet, KernelFeatures};
 use anyhow::Result;
 
@@ -140,13 +141,26 @@ const PARAM_SLOTS: u32 = 64;
 impl Renderer {
     /// Sets the renderer up for `scene` as a list of named steps (render/setup.rs).
     pub fn new(ctx: &GpuContext, scene: &Scene, settings: RenderSettings) -> Result<Renderer> {
+        setup::check_settings(&settings)?;
+        setup::check_adapter(&ctx.limits())?;
+        Self::with_bvh(ctx, scene, settings, setup::build_bvh(scene))
+    }
+
+    /// As [`Renderer::new`], over a BVH of the scene's triangles built elsewhere (to compare
+    /// builders: `benches/bvh_builders.rs`).
+    pub fn with_bvh(
+        ctx: &GpuContext,
+        scene: &Scene,
+        settings: RenderSettings,
+        bvh: Bvh,
+    ) -> Result<Renderer> {
         let device = ctx.device.clone();
         let queue = ctx.queue.clone();
         let limits = device.limits();
         setup::check_settings(&settings)?;
         setup::check_adapter(&limits)?;
         let splat_mode = setup::splat_mode(&device, settings.splat)?;
-        let (bvh, wide) = setup::build_bvh(scene)?;
+        let wide = setup::wide_bvh(scene, &bvh)?;
         let light_set = setup::build_lights(scene);
         let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &wide, &light_set)?;
         // Model only what the scene needs: its BSDF and light kinds pick the kernels, and a

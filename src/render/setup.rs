@@ -70,21 +70,33 @@ pub(super) fn splat_mode(device: &wgpu::Device, requested: Option<SplatMode>) ->
     })
 }
 
-/// The binary BVH (its triangle order is the upload order) and the wide one the GPU traverses.
-pub(super) fn build_bvh(scene: &Scene) -> Result<(Bvh, WideBvh)> {
+/// The binary BVH over the scene's triangles (its triangle order is the upload order).
+pub(super) fn build_bvh(scene: &Scene) -> Bvh {
     let triangles: Vec<[glam::Vec3; 3]> = (0..scene.triangles.len())
         .map(|i| scene.triangle_positions(i))
         .collect();
-    let bvh = Bvh::build(&triangles);
+    Bvh::build(&triangles)
+}
+
+/// The wide BVH the GPU traverses, collapsed from `bvh`.
+pub(super) fn wide_bvh(scene: &Scene, bvh: &Bvh) -> Result<WideBvh> {
     log::info!(
         "BVH: {} triangles, {} nodes, depth {}, SAH cost {:.2}, built in {:.1} ms",
-        triangles.len(),
+        bvh.triangle_order.len(),
         bvh.nodes.len(),
         bvh.depth,
         bvh.sah_cost,
         bvh.build_seconds * 1e3
     );
-    let wide = WideBvh::from_binary(&bvh)
+    if bvh.triangle_order.len() != scene.triangles.len() {
+        bail!(
+            "{}: the BVH holds {} triangles, the scene {}",
+            scene.name,
+            bvh.triangle_order.len(),
+            scene.triangles.len()
+        );
+    }
+    let wide = WideBvh::from_binary(bvh)
         .map_err(|e| anyhow::anyhow!("{}: the BVH cannot be uploaded: {e}", scene.name))?;
     log::info!(
         "wide BVH: {} nodes, {:.2} children per node, at most {} stack entries",
@@ -92,7 +104,7 @@ pub(super) fn build_bvh(scene: &Scene) -> Result<(Bvh, WideBvh)> {
         wide.mean_children,
         wide.max_stack
     );
-    Ok((bvh, wide))
+    Ok(wide)
 }
 
 pub(super) fn build_lights(scene: &Scene) -> LightSet {

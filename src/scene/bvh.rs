@@ -155,6 +155,71 @@ impl Bvh {
         }
     }
 
+    /// A tree built elsewhere (another builder, for comparison), in this layout: the root at
+    /// 0, siblings adjacent, leaves indexing `triangle_order`. It is checked: every node
+    /// reachable once, every triangle of `0..triangles` in exactly one leaf, the depth at
+    /// most [`MAX_DEPTH`] (what the GPU traversal's stack assumes).
+    pub fn from_nodes(
+        nodes: Vec<BvhNode>,
+        triangle_order: Vec<u32>,
+        triangles: usize,
+        build_seconds: f64,
+    ) -> Result<Bvh, String> {
+        if nodes.is_empty() {
+            return Err("the tree has no nodes".into());
+        }
+        let (mut seen_node, mut seen_tri) = (vec![false; nodes.len()], vec![false; triangles]);
+        let (mut depth, mut leaf_count) = (0u32, 0u32);
+        let mut stack = vec![(0usize, 1u32)];
+        while let Some((i, d)) = stack.pop() {
+            if std::mem::replace(&mut seen_node[i], true) {
+                return Err(format!("node {i} is reached twice"));
+            }
+            depth = depth.max(d);
+            let n = &nodes[i];
+            let first = n.left_or_first as usize;
+            if n.is_leaf() {
+                leaf_count += 1;
+                let leaf = triangle_order
+                    .get(first..first + n.count as usize)
+                    .ok_or_else(|| format!("leaf {i} runs past the triangle order"))?;
+                for &t in leaf {
+                    let slot = seen_tri
+                        .get_mut(t as usize)
+                        .ok_or_else(|| format!("leaf {i} names triangle {t} of {triangles}"))?;
+                    if std::mem::replace(slot, true) {
+                        return Err(format!("triangle {t} is in two leaves"));
+                    }
+                }
+            } else if first == 0 || first + 1 >= nodes.len() {
+                return Err(format!(
+                    "node {i} has children {first}, {} of {}",
+                    first + 1,
+                    nodes.len()
+                ));
+            } else {
+                stack.extend([(first, d + 1), (first + 1, d + 1)]);
+            }
+        }
+        if depth > MAX_DEPTH {
+            return Err(format!("the tree is {depth} deep, more than {MAX_DEPTH}"));
+        }
+        if let Some(t) = seen_tri.iter().position(|&s| !s) {
+            return Err(format!("triangle {t} is in no leaf"));
+        }
+        if seen_node.iter().any(|&s| !s) || triangle_order.len() != triangles {
+            return Err("the tree has unreachable nodes or extra triangle slots".into());
+        }
+        Ok(Bvh {
+            sah_cost: sah_cost_of(&nodes),
+            nodes,
+            triangle_order,
+            build_seconds,
+            depth,
+            leaf_count,
+        })
+    }
+
     /// Closest hit with the f64 watertight test below; returns (original triangle index, t, u, v) with t in (tmin, tmax).
     pub fn intersect(
         &self,

@@ -816,3 +816,26 @@ fn the_parallel_build_equals_the_serial_one() {
         (serial.depth, serial.leaf_count)
     );
 }
+
+#[test]
+fn a_tree_from_elsewhere_is_checked_and_measured_like_a_built_one() {
+    let mut rng = Rng(0x5EED_0042);
+    let tris = random_soup(&mut rng, 500);
+    let bvh = Bvh::build(&tris);
+    let again = Bvh::from_nodes(bvh.nodes.clone(), bvh.triangle_order.clone(), 500, 0.0).unwrap();
+    assert_eq!(again.sah_cost, bvh.sah_cost);
+    assert_eq!((again.depth, again.leaf_count), (bvh.depth, bvh.leaf_count));
+
+    let leaf = bvh.nodes.iter().position(|n| n.count >= 2).unwrap();
+    let first = bvh.nodes[leaf].left_or_first as usize;
+    let mut order = bvh.triangle_order.clone();
+    order[first + 1] = order[first];
+    let e = Bvh::from_nodes(bvh.nodes.clone(), order, 500, 0.0).unwrap_err();
+    assert!(e.contains("in two leaves"), "{e}");
+    let e = Bvh::from_nodes(bvh.nodes.clone(), bvh.triangle_order.clone(), 501, 0.0).unwrap_err();
+    assert!(e.contains("triangle 500 is in no leaf"), "{e}");
+    let mut nodes = bvh.nodes.clone();
+    nodes[0].left_or_first = nodes.len() as u32;
+    let e = Bvh::from_nodes(nodes, bvh.triangle_order.clone(), 500, 0.0).unwrap_err();
+    assert!(e.contains("has children"), "{e}");
+}

@@ -7,10 +7,12 @@
 //! times the renderer's ray queries on their own (`bidir bench-rays`).
 
 pub mod bench;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod converge;
 pub mod gpu;
 pub mod image;
 pub mod render;
 pub mod scene;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod viewer;

@@ -73,7 +73,7 @@ pub struct GpuRaySet {
 impl<'a> RayKernel<'a> {
     pub fn new(ctx: &'a GpuContext, renderer: &'a Renderer) -> Result<RayKernel<'a>> {
         let device = &ctx.device;
-        let b = renderer.scene_bindings();
+        let b = renderer.scene_bindings()?;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("bench_rays"),
             source: wgpu::ShaderSource::Wgsl(kernel_source(&b.parts).into()),

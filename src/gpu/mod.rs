@@ -5,6 +5,7 @@ pub mod binding_parts;
 pub mod context;
 pub mod environment_buffer;
 pub mod layout;
+pub mod pass_bindings;
 pub mod pipeline_cache;
 pub mod pipelines;
 pub mod readback;

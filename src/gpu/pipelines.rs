@@ -1,15 +1,27 @@
 //! Bind group layouts and compute pipelines for the passes (bindings.wgsl is the other side).
 
 use super::binding_parts::BindingParts;
+use super::pass_bindings::PassBindings;
 use super::shaders::{Pass, SplatMode, pass_source};
 use crate::scene::features::FeatureSet;
 use std::time::Instant;
 
-/// Group 0: the per-wave parameters (dynamic offset) and the scene; group 1: path state.
-pub struct PassPipelines {
+/// One pass: its pipeline, over a layout of just the bindings it uses (pass_bindings.rs).
+pub struct PassPipeline {
+    pub pass: Pass,
+    pub pipeline: wgpu::ComputePipeline,
+    pub bindings: PassBindings,
     pub scene_layout: wgpu::BindGroupLayout,
     pub state_layout: wgpu::BindGroupLayout,
-    pub pipelines: Vec<(Pass, wgpu::ComputePipeline)>,
+}
+
+/// The passes' pipelines. Group 0: the per-wave parameters (dynamic offset) and the scene;
+/// group 1: the path state. Each pass's layout holds only the bindings it uses; `full` holds
+/// all of them, for kernels outside the passes (bench-rays, the shader tests), and exists
+/// where the adapter allows that many storage buffers per shader stage.
+pub struct PassPipelines {
+    pub pipelines: Vec<PassPipeline>,
+    pub full: Option<[wgpu::BindGroupLayout; 2]>,
     /// Wall time spent creating the shader modules and pipelines (the driver compiles here).
     pub compile_seconds: f64,
 }
@@ -44,54 +56,95 @@ pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntr
     }
 }
 
+/// The layout entries of group 0 (`scene`: binding 0 is the uniform parameters) and group 1
+/// (`state`) for these bindings.
+fn layout_entries(
+    params_size: u64,
+    scene: &[u32],
+    state: &[u32],
+) -> [Vec<wgpu::BindGroupLayoutEntry>; 2] {
+    let params = wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: true,
+            min_binding_size: wgpu::BufferSize::new(params_size),
+        },
+        count: None,
+    };
+    let scene = scene
+        .iter()
+        .map(|&b| {
+            if b == 0 {
+                params
+            } else {
+                storage_entry(b, true)
+            }
+        })
+        .collect();
+    let state = state.iter().map(|&b| storage_entry(b, false)).collect();
+    [scene, state]
+}
+
+fn layouts(
+    device: &wgpu::Device,
+    entries: &[Vec<wgpu::BindGroupLayoutEntry>; 2],
+    what: &str,
+) -> [wgpu::BindGroupLayout; 2] {
+    [("scene", &entries[0]), ("path state", &entries[1])].map(|(group, entries)| {
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(&format!("{what}: {group}")),
+            entries,
+        })
+    })
+}
+
 impl PassPipelines {
+    /// Fails, before anything is created, when a pass needs more storage buffers per shader
+    /// stage than the adapter allows, naming the pass.
     pub fn new(
         device: &wgpu::Device,
         params_size: u64,
         config: &KernelConfig,
         cache: Option<&wgpu::PipelineCache>,
-    ) -> PassPipelines {
+    ) -> anyhow::Result<PassPipelines> {
         let constants = config.features.constants();
         let start = Instant::now();
-        let mut scene_entries = vec![wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: true,
-                min_binding_size: wgpu::BufferSize::new(params_size),
-            },
-            count: None,
-        }];
-        scene_entries.extend(
-            (1..=SCENE_BINDINGS)
-                .chain(config.parts.extra_binding_numbers())
-                .map(|b| storage_entry(b, true)),
-        );
-        let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("scene"),
-            entries: &scene_entries,
-        });
-        let state_entries: Vec<_> = (0..STATE_BINDINGS)
-            .map(|b| storage_entry(b, false))
-            .collect();
-        let state_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("path state"),
-            entries: &state_entries,
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("passes"),
-            bind_group_layouts: &[Some(&scene_layout), Some(&state_layout)],
-            immediate_size: 0,
-        });
-        let pipelines = Pass::ALL
+        let limit = device.limits().max_storage_buffers_per_shader_stage;
+        let sources: Vec<(Pass, String, PassBindings)> = Pass::ALL
+            .into_iter()
+            .map(|pass| {
+                let src = pass_source(pass, config.splat, config.strategies, &config.parts);
+                let bindings = PassBindings::of(&src, pass.entry_point())
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", pass.entry_point()))?;
+                Ok((pass, src, bindings))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let over: Vec<String> = sources
             .iter()
-            .map(|&pass| {
+            .filter(|(_, _, b)| b.storage_buffers() > limit)
+            .map(|(pass, _, b)| format!("{} {}", pass.entry_point(), b.storage_buffers()))
+            .collect();
+        if !over.is_empty() {
+            anyhow::bail!(
+                "these passes need more storage buffers per shader stage than this adapter's max_storage_buffers_per_shader_stage of {limit}: {}",
+                over.join(", ")
+            );
+        }
+        let pipelines = sources
+            .into_iter()
+            .map(|(pass, src, bindings)| {
+                let entries = layout_entries(params_size, &bindings.scene, &bindings.state);
+                let [scene_layout, state_layout] = layouts(device, &entries, pass.entry_point());
+                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(pass.entry_point()),
+                    bind_group_layouts: &[Some(&scene_layout), Some(&state_layout)],
+                    immediate_size: 0,
+                });
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(pass.entry_point()),
-                    source: wgpu::ShaderSource::Wgsl(
-                        pass_source(pass, config.splat, config.strategies, &config.parts).into(),
-                    ),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
                 });
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(pass.entry_point()),
@@ -104,24 +157,42 @@ impl PassPipelines {
                     },
                     cache,
                 });
-                (pass, pipeline)
+                PassPipeline {
+                    pass,
+                    pipeline,
+                    bindings,
+                    scene_layout,
+                    state_layout,
+                }
             })
             .collect();
-        PassPipelines {
-            scene_layout,
-            state_layout,
+        let all_scene: Vec<u32> = (0..=SCENE_BINDINGS)
+            .chain(config.parts.extra_binding_numbers())
+            .collect();
+        let all_state: Vec<u32> = (0..STATE_BINDINGS).collect();
+        let full = (all_scene.len() as u32 - 1 + STATE_BINDINGS <= limit).then(|| {
+            layouts(
+                device,
+                &layout_entries(params_size, &all_scene, &all_state),
+                "all bindings",
+            )
+        });
+        Ok(PassPipelines {
             pipelines,
+            full,
             compile_seconds: start.elapsed().as_secs_f64(),
-        }
+        })
+    }
+
+    pub fn pass(&self, pass: Pass) -> &PassPipeline {
+        self.pipelines
+            .iter()
+            .find(|p| p.pass == pass)
+            .expect("every pass has a pipeline")
     }
 
     pub fn get(&self, pass: Pass) -> &wgpu::ComputePipeline {
-        &self
-            .pipelines
-            .iter()
-            .find(|(p, _)| *p == pass)
-            .expect("every pass has a pipeline")
-            .1
+        &self.pass(pass).pipeline
     }
 }
 

@@ -6,7 +6,7 @@
 
 use super::binding_parts::{BindingParts, SplitArray};
 use super::layout::{GpuLight, GpuMaterial};
-use super::pipelines::{SCENE_BINDINGS, STATE_BINDINGS};
+use super::pass_bindings::busiest_pass_storage_buffers;
 use super::texture_buffers;
 use crate::scene::bvh::Bvh;
 use crate::scene::bvh_wide::{WideBvh, WideNode};
@@ -205,8 +205,9 @@ impl SceneBuffers {
     }
 
     /// Checks every array against the adapter from its count: the arrays that cannot be split
-    /// against one binding, the others against the bindings left for their parts. Returns how
-    /// the latter are cut.
+    /// against one binding, the others against the bindings the busiest pass leaves for their
+    /// parts (pass_bindings.rs: a pass that reads every split array then still fits). Returns
+    /// how the latter are cut.
     pub fn plan_parts(limits: &wgpu::Limits, needs: &[SizeNeed]) -> Result<BindingParts, String> {
         let gpu = SizeLimits::gpu(
             limits.max_storage_buffer_binding_size,
@@ -222,7 +223,7 @@ impl SceneBuffers {
         });
         let spare = limits
             .max_storage_buffers_per_shader_stage
-            .saturating_sub(SCENE_BINDINGS + STATE_BINDINGS);
+            .saturating_sub(busiest_pass_storage_buffers());
         BindingParts::plan(elements, gpu.per_array, gpu.per_array_name, spare)
     }
 

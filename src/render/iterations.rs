@@ -117,9 +117,13 @@ impl Renderer {
             label: Some(pass.entry_point()),
             timestamp_writes,
         });
+        let [scene, state] = &self.pass_groups[Pass::ALL
+            .iter()
+            .position(|&p| p == pass)
+            .expect("every pass has groups")];
         cpass.set_pipeline(self.pipelines.get(pass));
-        cpass.set_bind_group(0, &self.scene_group, &[dynamic_offset]);
-        cpass.set_bind_group(1, &self.state_group, &[]);
+        cpass.set_bind_group(0, scene, &[dynamic_offset]);
+        cpass.set_bind_group(1, state, &[]);
         cpass.dispatch_workgroups(x, y, 1);
     }
 }

@@ -17,7 +17,8 @@ pub mod waves;
 pub use renderer::{Counters, RenderSettings, Renderer};
 
 /// The light-transport algorithm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// Path tracing with next-event estimation (MIS of s = 0 and s = 1).
@@ -56,7 +57,8 @@ impl Algorithm {
 }
 
 /// The MIS heuristic (Veach 1997, §9.2).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum MisHeuristic {
     /// Weights proportional to the pdfs.

@@ -110,8 +110,10 @@ pub struct Renderer {
     pub(super) params_buffer: wgpu::Buffer,
     pub(super) params_stride: u64,
     pub(super) param_slots: u32,
-    pub(super) scene_group: wgpu::BindGroup,
-    pub(super) state_group: wgpu::BindGroup,
+    /// Groups 0 and 1 of each pass, in `Pass::ALL` order.
+    pub(super) pass_groups: Vec<[wgpu::BindGroup; 2]>,
+    /// Groups 0 and 1 over all bindings, for kernels outside the passes.
+    full_groups: Option<[wgpu::BindGroup; 2]>,
     pub(super) accumulation: wgpu::Buffer,
     splats: wgpu::Buffer,
     splats_blue: wgpu::Buffer,
@@ -142,7 +144,6 @@ impl Renderer {
     /// Sets the renderer up for `scene` as a list of named steps (render/setup.rs).
     pub fn new(ctx: &GpuContext, scene: &Scene, settings: RenderSettings) -> Result<Renderer> {
         setup::check_settings(&settings)?;
-        setup::check_adapter(&ctx.limits())?;
         Self::with_bvh(ctx, scene, settings, setup::build_bvh(scene))
     }
 
@@ -158,7 +159,6 @@ impl Renderer {
         let queue = ctx.queue.clone();
         let limits = device.limits();
         setup::check_settings(&settings)?;
-        setup::check_adapter(&limits)?;
         let splat_mode = setup::splat_mode(&device, settings.splat)?;
         let wide = setup::wide_bvh(scene, &bvh)?;
         let light_set = setup::build_lights(scene);
@@ -178,9 +178,9 @@ impl Renderer {
             &settings,
             &params,
             scene_buffers.parts,
-        );
-        let scene_group = setup::scene_group(&device, &pipelines, &params, &scene_buffers);
-        let state_group = setup::state_group(&device, &pipelines, &state);
+        )?;
+        let (pass_groups, full_groups) =
+            setup::bind_groups(&device, &pipelines, &params, &scene_buffers, &state);
         let base_params = setup::base_params(&settings, scene, &scene_buffers, plan.light_paths);
         let compile_seconds = pipelines.compile_seconds
             + setup::warm_up(
@@ -189,7 +189,7 @@ impl Renderer {
                 &pipelines,
                 &params,
                 base_params,
-                [&scene_group, &state_group],
+                &pass_groups,
             )?;
         ctx.health.check()?;
         log::info!("shader compile and first dispatch: {compile_seconds:.2} s");
@@ -224,8 +224,8 @@ impl Renderer {
             params_buffer: params.buffer,
             params_stride: params.stride,
             param_slots: PARAM_SLOTS,
-            scene_group,
-            state_group,
+            pass_groups,
+            full_groups,
             accumulation: state.accumulation,
             splats: state.splats,
             splats_blue: state.splats_blue,
@@ -266,17 +266,29 @@ impl Renderer {
     /// The bind groups of the passes with the parameters of the first wave of the next
     /// iteration written to dynamic offset 0, so a test kernel can query the scene (trace
     /// rays, sample lights) with the renderer's own buffers.
-    pub fn scene_bindings(&self) -> SceneBindings<'_> {
+    /// How the scene's big arrays are cut over bindings (binding_parts.rs).
+    pub fn binding_parts(&self) -> BindingParts {
+        self.scene_buffers.parts
+    }
+
+    pub fn scene_bindings(&self) -> Result<SceneBindings<'_>> {
+        let (Some([scene_layout, state_layout]), Some([scene_group, state_group])) =
+            (&self.pipelines.full, &self.full_groups)
+        else {
+            anyhow::bail!(
+                "this adapter's max_storage_buffers_per_shader_stage cannot hold all the bindings that kernels outside the passes use"
+            );
+        };
         let p = self.wave_params(Some(self.waves[0]), self.samples + 1);
         self.queue
             .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&p));
-        SceneBindings {
-            scene_layout: &self.pipelines.scene_layout,
-            state_layout: &self.pipelines.state_layout,
-            scene_group: &self.scene_group,
-            state_group: &self.state_group,
+        Ok(SceneBindings {
+            scene_layout,
+            state_layout,
+            scene_group,
+            state_group,
             parts: self.scene_buffers.parts,
-        }
+        })
     }
 
     /// Starts the accumulation over with another seed: the next iteration is sample 1 of an

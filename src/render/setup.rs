@@ -17,9 +17,7 @@ use crate::gpu::GpuContext;
 use crate::gpu::binding_parts::{BindingParts, SplitArray};
 use crate::gpu::layout::{FrameParams, PathVertex};
 use crate::gpu::pipeline_cache::DiskPipelineCache;
-use crate::gpu::pipelines::{
-    KernelConfig, PassPipelines, SCENE_BINDINGS, STATE_BINDINGS, buffer_entry,
-};
+use crate::gpu::pipelines::{KernelConfig, PassPipelines, buffer_entry};
 use crate::gpu::scene_buffers::SceneBuffers;
 use crate::gpu::shaders::{Pass, SplatMode};
 use crate::scene::Scene;
@@ -39,17 +37,6 @@ pub(super) fn check_settings(settings: &RenderSettings) -> Result<()> {
         bail!(
             "--light-paths must be at least 1 for --algo {}",
             settings.algorithm.name()
-        );
-    }
-    Ok(())
-}
-
-pub(super) fn check_adapter(limits: &wgpu::Limits) -> Result<()> {
-    let needed = SCENE_BINDINGS + STATE_BINDINGS;
-    if limits.max_storage_buffers_per_shader_stage < needed {
-        bail!(
-            "this adapter allows {} storage buffers per shader stage; the passes need {needed}",
-            limits.max_storage_buffers_per_shader_stage
         );
     }
     Ok(())
@@ -327,7 +314,7 @@ pub(super) fn build_pipelines(
     settings: &RenderSettings,
     params: &ParamsBuffer,
     parts: BindingParts,
-) -> PassPipelines {
+) -> Result<PassPipelines> {
     let disk_cache = DiskPipelineCache::open(ctx);
     let config = KernelConfig {
         splat,
@@ -340,20 +327,73 @@ pub(super) fn build_pipelines(
         params.size,
         &config,
         disk_cache.as_ref().map(|c| &c.cache),
-    );
+    )?;
     if let Some(c) = &disk_cache {
         c.save();
     }
     log::info!("kernels for {}", features.label());
-    pipelines
+    Ok(pipelines)
 }
 
-pub(super) fn scene_group(
+/// The bind groups of groups 0 and 1 for each pass (in `Pass::ALL` order, over its own
+/// layout), and over all bindings where the full layouts exist (`PassPipelines::full`).
+pub(super) fn bind_groups(
     device: &wgpu::Device,
     pipelines: &PassPipelines,
     params: &ParamsBuffer,
     scene: &SceneBuffers,
-) -> wgpu::BindGroup {
+    state: &StateBuffers,
+) -> (Vec<[wgpu::BindGroup; 2]>, Option<[wgpu::BindGroup; 2]>) {
+    let scene_entries = scene_entries(params, scene);
+    let state_entries = state_entries(state);
+    let group = |label: &str,
+                 layout: &wgpu::BindGroupLayout,
+                 entries: &[wgpu::BindGroupEntry],
+                 used: Option<&[u32]>| {
+        let entries: Vec<wgpu::BindGroupEntry> = entries
+            .iter()
+            .filter(|e| used.is_none_or(|u| u.contains(&e.binding)))
+            .cloned()
+            .collect();
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout,
+            entries: &entries,
+        })
+    };
+    let passes = Pass::ALL
+        .map(|pass| {
+            let p = pipelines.pass(pass);
+            [
+                group(
+                    "scene",
+                    &p.scene_layout,
+                    &scene_entries,
+                    Some(&p.bindings.scene),
+                ),
+                group(
+                    "path state",
+                    &p.state_layout,
+                    &state_entries,
+                    Some(&p.bindings.state),
+                ),
+            ]
+        })
+        .into_iter()
+        .collect();
+    let full = pipelines.full.as_ref().map(|[scene_layout, state_layout]| {
+        [
+            group("scene", scene_layout, &scene_entries, None),
+            group("path state", state_layout, &state_entries, None),
+        ]
+    });
+    (passes, full)
+}
+
+fn scene_entries<'a>(
+    params: &'a ParamsBuffer,
+    scene: &'a SceneBuffers,
+) -> Vec<wgpu::BindGroupEntry<'a>> {
     let mut entries = vec![
         wgpu::BindGroupEntry {
             binding: 0,
@@ -376,18 +416,10 @@ pub(super) fn scene_group(
             ));
         }
     }
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("scene"),
-        layout: &pipelines.scene_layout,
-        entries: &entries,
-    })
+    entries
 }
 
-pub(super) fn state_group(
-    device: &wgpu::Device,
-    pipelines: &PassPipelines,
-    s: &StateBuffers,
-) -> wgpu::BindGroup {
+fn state_entries(s: &StateBuffers) -> Vec<wgpu::BindGroupEntry<'_>> {
     let [
         eye_vertices,
         eye_lengths,
@@ -398,25 +430,21 @@ pub(super) fn state_group(
         blocks,
         residuals,
     ] = [0, 1, 2, 3, 4, 5, 6, 7].map(|i| &s.rest[i]);
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("path state"),
-        layout: &pipelines.state_layout,
-        entries: &[
-            buffer_entry(0, eye_vertices),
-            buffer_entry(1, eye_lengths),
-            buffer_entry(2, contributions),
-            buffer_entry(3, &s.accumulation),
-            buffer_entry(4, &s.counters),
-            buffer_entry(5, light_vertices),
-            buffer_entry(6, light_lengths),
-            buffer_entry(7, eye_image),
-            buffer_entry(8, &s.splats),
-            buffer_entry(9, &s.strategy_means),
-            buffer_entry(10, blocks),
-            buffer_entry(11, residuals),
-            buffer_entry(12, &s.splats_blue),
-        ],
-    })
+    vec![
+        buffer_entry(0, eye_vertices),
+        buffer_entry(1, eye_lengths),
+        buffer_entry(2, contributions),
+        buffer_entry(3, &s.accumulation),
+        buffer_entry(4, &s.counters),
+        buffer_entry(5, light_vertices),
+        buffer_entry(6, light_lengths),
+        buffer_entry(7, eye_image),
+        buffer_entry(8, &s.splats),
+        buffer_entry(9, &s.strategy_means),
+        buffer_entry(10, blocks),
+        buffer_entry(11, residuals),
+        buffer_entry(12, &s.splats_blue),
+    ]
 }
 
 /// The frame parameters every wave shares: camera, image, depth, lights, algorithm.
@@ -453,7 +481,7 @@ pub(super) fn warm_up(
     pipelines: &PassPipelines,
     params: &ParamsBuffer,
     base: FrameParams,
-    [scene_group, state_group]: [&wgpu::BindGroup; 2],
+    groups: &[[wgpu::BindGroup; 2]],
 ) -> Result<f64> {
     let started = Instant::now();
     let mut p = base;
@@ -463,10 +491,10 @@ pub(super) fn warm_up(
     let mut encoder = device.create_command_encoder(&Default::default());
     {
         let mut cpass = encoder.begin_compute_pass(&Default::default());
-        for pass in Pass::ALL {
+        for (pass, [scene, state]) in Pass::ALL.into_iter().zip(groups) {
             cpass.set_pipeline(pipelines.get(pass));
-            cpass.set_bind_group(0, scene_group, &[0]);
-            cpass.set_bind_group(1, state_group, &[]);
+            cpass.set_bind_group(0, scene, &[0]);
+            cpass.set_bind_group(1, state, &[]);
             cpass.dispatch_workgroups(1, 1, 1);
         }
     }

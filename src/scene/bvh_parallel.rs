@@ -58,11 +58,23 @@ pub(super) fn build_subtree(
     };
     let mut left_order = builder.order;
     let right_order = left_order.split_off(mid);
-    let (left, right) = rayon::join(
+    let (left, right) = join(
         || build_subtree(tri_bounds, centroids, left_order, depth + 1),
         || build_subtree(tri_bounds, centroids, right_order, depth + 1),
     );
     stitch(bounds, left, right, mid as u32)
+}
+
+/// Both halves at once on rayon's pool; one after the other where there are no threads
+/// (wasm32 in a page).
+#[cfg(not(target_arch = "wasm32"))]
+fn join<A: Send, B: Send>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
+    rayon::join(a, b)
+}
+
+#[cfg(target_arch = "wasm32")]
+fn join<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
+    (a(), b())
 }
 
 /// The whole subtree by the serial builder, its root at `depth`.

@@ -49,7 +49,8 @@ pub struct FeatureSet {
 }
 
 /// Which kernels to build: for the scene, or the unspecialised ones.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum KernelFeatures {
     /// Only the BSDF and light code the scene uses.

@@ -74,7 +74,7 @@ fn run(
     // (the device's uncaptured-error handler only records errors, for the renderer to report).
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let group = if renderer.is_some() { 2 } else { 0 };
-    let bindings = renderer.map(|r| r.scene_bindings());
+    let bindings = renderer.map(|r| r.scene_bindings().expect("the full layouts on lavapipe"));
     let prelude = match &bindings {
         Some(b) => scene_modules(&b.parts),
         None => pure_modules(),

@@ -8,7 +8,7 @@ use crate::gltf_builder::{Gltf, camera_node};
 use crate::harness::ctx;
 use bidir::gpu::GpuContext;
 use bidir::gpu::binding_parts::SplitArray;
-use bidir::gpu::pipelines::{SCENE_BINDINGS, STATE_BINDINGS};
+use bidir::gpu::pass_bindings::busiest_pass_storage_buffers;
 use bidir::gpu::scene_buffers::SceneBuffers;
 use bidir::gpu::shaders::SplatMode;
 use bidir::render::{Algorithm, RenderSettings, Renderer};
@@ -22,8 +22,8 @@ use serde_json::json;
 const MIB: u32 = 1 << 20;
 
 /// A second context on the shared adapter with a storage binding limit of `mib` MiB and, if
-/// given, a cap on the storage buffers per shader stage (lavapipe has 32: the passes use 22,
-/// which leaves 10 for parts).
+/// given, a cap on the storage buffers per shader stage (lavapipe has 32: the busiest pass
+/// reads 17, which leaves 15 for parts).
 fn small_context(mib: u32, buffers_per_stage: Option<u32>) -> GpuContext {
     let adapter = &ctx().adapter;
     let full = adapter.limits();
@@ -66,8 +66,9 @@ fn a_scene_over_the_binding_limits_is_a_clear_error() {
     assert_eq!(full.bytes, sum);
     assert_eq!(full.parts.extra_bindings(), 0);
 
-    // 1 MiB bindings and room for four more: the 164k triangles need more parts than that.
-    let small = small_context(1, Some(SCENE_BINDINGS + STATE_BINDINGS + 4));
+    // 1 MiB bindings and room for four more than the busiest pass reads: the 164k triangles
+    // need more parts than that.
+    let small = small_context(1, Some(busiest_pass_storage_buffers() + 4));
     let msg = match SceneBuffers::upload(&small.device, &scene, &bvh, &wide, &set) {
         Ok(_) => panic!("150k triangles do not fit 1 MiB bindings with four to spare"),
         Err(e) => format!("{e:#}"),
@@ -173,8 +174,8 @@ fn a_scene_split_over_small_bindings_renders_the_same_image_bit_for_bit() {
         let small = small_context(mib, None);
         let (whole, a) = render(ctx(), scene);
         let (parts, b) = render(&small, scene);
-        let p = b.scene_bindings().parts;
-        assert_eq!(a.scene_bindings().parts.extra_bindings(), 0);
+        let p = b.binding_parts();
+        assert_eq!(a.binding_parts().extra_bindings(), 0);
         assert!(p.extra_bindings() > 0, "{}: nothing was split", scene.name);
         for (k, a) in SplitArray::ALL.into_iter().enumerate() {
             split[k] |= p.parts(a) > 1;
@@ -228,5 +229,50 @@ fn upload_splits_each_array_into_parts_of_at_most_the_binding_limit() {
                 );
             }
         }
+    }
+}
+
+/// A device that allows 15 storage buffers per shader stage, fewer than the 22 the two groups
+/// declare but as many as the busiest pass reads: each pass's layout holds only its own
+/// bindings, so the image is the same bit for bit. With 10 (Chromium's SwiftShader) the
+/// connection pass does not fit, and the error names it.
+#[test]
+fn each_pass_binds_only_what_it_reads() {
+    let scene = default_scene(&LoadOptions::default()).unwrap();
+    let limited = |buffers: u32| {
+        ctx()
+            .with_limits(wgpu::Limits {
+                max_storage_buffers_per_shader_stage: buffers,
+                ..ctx().adapter.limits()
+            })
+            .unwrap()
+    };
+    let (whole, _) = render(ctx(), &scene);
+    let (fifteen, r) = render(&limited(15), &scene);
+    assert!(
+        r.scene_bindings().is_err(),
+        "the 22-binding layouts need more than 15"
+    );
+    let differ = whole
+        .iter()
+        .zip(&fifteen)
+        .filter(|(x, y)| x.map(f32::to_bits) != y.map(f32::to_bits))
+        .count();
+    assert_eq!(differ, 0, "{differ} pixels differ with per-pass layouts");
+    let settings = RenderSettings {
+        width: 8,
+        height: 8,
+        ..Default::default()
+    };
+    let e = match Renderer::new(&limited(10), &scene, settings) {
+        Ok(_) => panic!("the connection pass reads 15 storage buffers, over 10"),
+        Err(e) => format!("{e:#}"),
+    };
+    for w in [
+        "connect_eye_vertices 15",
+        "trace_light_subpaths 12",
+        "of 10",
+    ] {
+        assert!(e.contains(w), "'{w}' missing: {e}");
     }
 }

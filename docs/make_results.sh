@@ -95,7 +95,7 @@ samples_per_second() { # scene, algorithm (upper case): the samples/s column of 
     # The sweep takes a while and has its own script: its last table is included as it is.
     echo "## Cost against size"
     echo
-    echo "From \`docs/results/size-sweep.md\`, which \`bash docs/size_sweep.sh 16\` wrote:"
+    echo "From \`docs/results/size-sweep.md\`, which \`bash docs/size_sweep.sh 32\` wrote:"
     echo
     sed -n '2,$p' docs/results/size-sweep.md
     echo

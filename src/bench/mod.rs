@@ -36,7 +36,7 @@ pub fn prepare(scene: &Scene, options: RaySetOptions) -> Result<Prepared> {
     if scene.triangles.is_empty() {
         anyhow::bail!("{}: the scene has no triangles to trace", scene.name);
     }
-    let triangles = ray_sets::scene_triangles(scene);
+    let triangles = scene.triangle_list();
     let bvh = Bvh::build(&triangles);
     log::info!(
         "CPU BVH over {} triangles in {:.2} s",

@@ -104,13 +104,6 @@ pub struct RaySetOptions {
 /// Shadow rays end this fraction of their length short of the light point.
 pub const SHADOW_EPSILON: f32 = 1e-4;
 
-/// The scene's triangles as the BVH takes them.
-pub fn scene_triangles(scene: &Scene) -> Vec<[Vec3; 3]> {
-    (0..scene.triangles.len())
-        .map(|i| scene.triangle_positions(i))
-        .collect()
-}
-
 /// Makes the three sets for `scene`, whose triangles are `triangles` under `bvh`.
 pub fn generate(
     scene: &Scene,
@@ -392,7 +385,7 @@ mod tests {
     #[test]
     fn sets_are_deterministic_and_bounces_leave_the_lit_side() {
         let scene = default_scene(&LoadOptions::default()).unwrap();
-        let tris = scene_triangles(&scene);
+        let tris = scene.triangle_list();
         let bvh = Bvh::build(&tris);
         let make = |seed| {
             let opts = RaySetOptions {

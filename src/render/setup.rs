@@ -59,10 +59,7 @@ pub(super) fn splat_mode(device: &wgpu::Device, requested: Option<SplatMode>) ->
 
 /// The binary BVH over the scene's triangles (its triangle order is the upload order).
 pub(super) fn build_bvh(scene: &Scene) -> Bvh {
-    let triangles: Vec<[glam::Vec3; 3]> = (0..scene.triangles.len())
-        .map(|i| scene.triangle_positions(i))
-        .collect();
-    Bvh::build(&triangles)
+    Bvh::build(&scene.triangle_list())
 }
 
 /// The wide BVH the GPU traverses, collapsed from `bvh`.

@@ -122,9 +122,7 @@ pub fn validate_scene(s: &Scene) -> Result<(), String> {
         ));
     }
     if s.triangles.len() <= MAX_BVH_TRIANGLES {
-        let tris: Vec<_> = (0..s.triangles.len())
-            .map(|i| s.triangle_positions(i))
-            .collect();
+        let tris = s.triangle_list();
         let bvh = Bvh::build(&tris);
         if bvh.triangle_order.len() != tris.len() {
             return Err("the BVH lost triangles".into());

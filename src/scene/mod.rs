@@ -260,4 +260,11 @@ impl Scene {
         let t = &self.triangles[i];
         t.indices.map(|v| self.positions[v as usize])
     }
+
+    /// Every triangle's corners, in the scene's order: what the BVH builders take.
+    pub fn triangle_list(&self) -> Vec<[Vec3; 3]> {
+        (0..self.triangles.len())
+            .map(|i| self.triangle_positions(i))
+            .collect()
+    }
 }

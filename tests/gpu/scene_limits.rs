@@ -38,25 +38,22 @@ fn small_context(mib: u32, buffers_per_stage: Option<u32>) -> GpuContext {
         .expect("a device with lower limits")
 }
 
-fn upload_parts(scene: &Scene, device: &wgpu::Device) -> anyhow::Result<SceneBuffers> {
-    let tris: Vec<_> = (0..scene.triangles.len())
-        .map(|i| scene.triangle_positions(i))
-        .collect();
-    let bvh = Bvh::build(&tris);
+/// The binary and wide BVH and the lights that `SceneBuffers::upload` takes.
+fn scene_trees(scene: &Scene) -> (Bvh, WideBvh, LightSet) {
+    let bvh = Bvh::build(&scene.triangle_list());
     let wide = WideBvh::from_binary(&bvh).unwrap();
-    let set = LightSet::build(scene);
+    (bvh, wide, LightSet::build(scene))
+}
+
+fn upload_parts(scene: &Scene, device: &wgpu::Device) -> anyhow::Result<SceneBuffers> {
+    let (bvh, wide, set) = scene_trees(scene);
     SceneBuffers::upload(device, scene, &bvh, &wide, &set)
 }
 
 #[test]
 fn a_scene_over_the_binding_limits_is_a_clear_error() {
     let scene = default_scene(&LoadOptions::default()).unwrap();
-    let tris: Vec<_> = (0..scene.triangles.len())
-        .map(|i| scene.triangle_positions(i))
-        .collect();
-    let bvh = Bvh::build(&tris);
-    let wide = WideBvh::from_binary(&bvh).unwrap();
-    let set = LightSet::build(&scene);
+    let (bvh, wide, set) = scene_trees(&scene);
     let sum: u64 = SceneBuffers::needs(&scene, &wide, &set)
         .iter()
         .map(|n| n.count * n.bytes_each)

@@ -139,6 +139,10 @@ struct FrameParams {
     image_plane_dist: f32,   // pinhole to image plane, in pixels: height / (2 tan(yfov/2))
     strategies: u32,         // techniques accumulated separately (0: none), from strategy_first
     strategy_first: u32,     // first technique index with a strategy image (strategies.wgsl)
+    lights_base: u32,        // scene_tables: first vec4 of the lights (bindings.wgsl)
+    alias_base: u32,         // scene_tables: first vec4 of the lights' alias table
+    environment_base: u32,   // scene_tables: first vec4 of the environment map
+    attributes_base: u32,    // surface_data: first vec4 of the triangles' attributes
     pad1: u32,
 }
 
@@ -150,6 +154,8 @@ const ALGORITHM_BPT: u32 = 2u;  // every (s,t), MIS-weighted
 // Path vertex flags.
 const VERTEX_CONNECTABLE: u32 = 1u;   // the BSDF has a non-delta part: connections may end here
 const VERTEX_EMITTER: u32 = 2u;       // light subpath slot 0: a point on an area light
+// Slot 0's flags word also holds the subpath's length, from this bit up (bindings.wgsl).
+const PATH_LENGTH_SHIFT: u32 = 16u;
 
 // One stored subpath vertex, eye or light. Slot k of a subpath holds its vertex at depth k
 // (light: slot 0 = the emitter point; eye: slot k = depth k+1, the camera is not stored).
@@ -158,6 +164,13 @@ struct PathVertex {
     throughput: vec4<f32>,   // rgb subpath throughput up to (excluding) this vertex's BSDF; w = MIS dvcm
     wo: vec4<f32>,           // xyz unit direction towards the previous vertex; w = MIS dvc
     normals: vec4<u32>,      // x = oct(shading normal), y = oct(geometric normal), z = material, w = VERTEX_* flags
+}
+
+// bitcast<f32> of a word known only at run time. A NaN pattern such as INVALID must go
+// through this, not into bitcast<f32> directly: a browser's WGSL compiler (Tint) evaluates
+// the constant expression bitcast<f32>(INVALID) at shader creation and rejects the NaN.
+fn f32_from_bits(bits: u32) -> f32 {
+    return bitcast<f32>(bits);
 }
 
 fn luminance(c: vec3<f32>) -> f32 {

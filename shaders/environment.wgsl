@@ -15,7 +15,7 @@ const ENV_TWO_PI_SQ: f32 = 19.7392088021787;
 const ENV_MIN_SIN_THETA: f32 = 1e-7;
 
 fn env_u32(i: u32) -> u32 {
-    return bitcast<u32>(environment[i]);
+    return bitcast<u32>(env_f32(i));
 }
 
 fn env_present() -> bool {
@@ -30,8 +30,8 @@ struct EnvTexel {
 }
 
 fn env_texel_of(w: vec3<f32>) -> EnvTexel {
-    let c = environment[2];
-    let s = environment[3];
+    let c = env_f32(2);
+    let s = env_f32(3);
     // Undo the rotation: R_y(−ρ).
     let d = vec3<f32>(c * w.x - s * w.z, w.y, s * w.x + c * w.z);
     let width = env_u32(0u);
@@ -48,7 +48,7 @@ fn env_texel_of(w: vec3<f32>) -> EnvTexel {
 
 fn env_texel_radiance(col: u32, row: u32) -> vec3<f32> {
     let i = env_u32(4u) + 3u * (row * env_u32(0u) + col);
-    return vec3<f32>(environment[i], environment[i + 1u], environment[i + 2u]);
+    return vec3<f32>(env_f32(i), env_f32(i + 1u), env_f32(i + 2u));
 }
 
 // The density over [0,1]² of texel (col, row).
@@ -56,8 +56,8 @@ fn env_texel_pdf(col: u32, row: u32) -> f32 {
     let width = env_u32(0u);
     let m = env_u32(5u) + row;
     let c = env_u32(6u) + row * (width + 1u) + col;
-    return (environment[m + 1u] - environment[m]) * f32(env_u32(1u))
-        * ((environment[c + 1u] - environment[c]) * f32(width));
+    return (env_f32(m + 1u) - env_f32(m)) * f32(env_u32(1u))
+        * ((env_f32(c + 1u) - env_f32(c)) * f32(width));
 }
 
 // Radiance arriving from world direction w.
@@ -82,7 +82,7 @@ fn env_search(offset: u32, n: u32, u: f32) -> u32 {
     var hi = n;
     while hi - lo > 1u {
         let mid = (lo + hi) / 2u;
-        if environment[offset + mid] <= u {
+        if env_f32(offset + mid) <= u {
             lo = mid;
         } else {
             hi = mid;
@@ -102,13 +102,13 @@ fn env_sample(u: vec2<f32>) -> EnvSample {
     let height = env_u32(1u);
     let m = env_u32(5u);
     let row = env_search(m, height, u.x);
-    let m0 = environment[m + row];
-    let m1 = environment[m + row + 1u];
+    let m0 = env_f32(m + row);
+    let m1 = env_f32(m + row + 1u);
     let dv = clamp((u.x - m0) / (m1 - m0), 0.0, 1.0);
     let c = env_u32(6u) + row * (width + 1u);
     let col = env_search(c, width, u.y);
-    let c0 = environment[c + col];
-    let c1 = environment[c + col + 1u];
+    let c0 = env_f32(c + col);
+    let c1 = env_f32(c + col + 1u);
     let du = clamp((u.y - c0) / (c1 - c0), 0.0, 1.0);
     let phi = 2.0 * PI * (f32(col) + du) / f32(width);
     let theta = PI * (f32(row) + dv) / f32(height);
@@ -117,8 +117,8 @@ fn env_sample(u: vec2<f32>) -> EnvSample {
         return EnvSample(vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0), 0.0);
     }
     let d = vec3<f32>(sin(phi) * sin_theta, cos(theta), -cos(phi) * sin_theta);
-    let cr = environment[2];
-    let sr = environment[3];
+    let cr = env_f32(2);
+    let sr = env_f32(3);
     // Apply the rotation: R_y(ρ).
     let w = vec3<f32>(cr * d.x + sr * d.z, d.y, -sr * d.x + cr * d.z);
     let p = (m1 - m0) * f32(height) * ((c1 - c0) * f32(width));

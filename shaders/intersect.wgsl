@@ -71,7 +71,7 @@ fn intersect_triangle(org: vec3<f32>, sh: RayShear, v0: vec3<f32>, v1: vec3<f32>
 // src/scene/ray_offset.rs: the size of its vertices' coordinates, which bounds the rounding
 // error of a point interpolated on it.
 fn offset_scale_decode(bits: u32) -> vec3<f32> {
-    return bitcast<vec3<f32>>((vec3<u32>(bits) >> vec3<u32>(0u, 8u, 16u) & vec3<u32>(0xffu)) << vec3<u32>(23u));
+    return bitcast<vec3<f32>>(((vec3<u32>(bits) >> vec3<u32>(0u, 8u, 16u)) & vec3<u32>(0xffu)) << vec3<u32>(23u));
 }
 
 // Moves p off the surface along the geometric normal n (pointing to the side the new ray

@@ -30,7 +30,7 @@ fn area_emission_pdf_dir(double_sided: u32, cos_l: f32) -> f32 {
 
 // Next-event estimation's area pdf of a point on area light `index`, with the pick.
 fn area_light_pdf_a(index: u32) -> f32 {
-    let light = lights[index];
+    let light = load_light(index);
     return light.radiance.w / light.position.w;
 }
 
@@ -39,7 +39,7 @@ fn disk_pdf(light: Light) -> f32 {
 }
 
 fn light_pick_probability(index: u32) -> f32 {
-    return lights[index].radiance.w;
+    return load_light(index).radiance.w;
 }
 
 // A uniform point on area light `light`'s triangle, with the triangle's unit front normal.
@@ -74,7 +74,7 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
         return light_sample_none();
     }
     let index = pick_light(u.x);
-    let light = lights[index];
+    let light = load_light(index);
     let pick = light.radiance.w;
     switch light.kind {
         case LIGHT_AREA: {
@@ -145,7 +145,7 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
 // Solid-angle pdf with which sample_light would have chosen a point on area light `index`
 // seen at distance `dist` with cosine `cos_l` at the emitter.
 fn area_light_pdf(index: u32, dist: f32, cos_l: f32) -> f32 {
-    let light = lights[index];
+    let light = load_light(index);
     return light.radiance.w * dist * dist / (light.position.w * max(abs(cos_l), 1e-30));
 }
 
@@ -170,7 +170,7 @@ fn background_radiance(dir: vec3<f32>) -> vec3<f32> {
     if HAS_ENVIRONMENT_MAP && env_present() {
         return env_radiance(dir);
     }
-    return lights[params.background_light].radiance.rgb;
+    return load_light(params.background_light).radiance.rgb;
 }
 
 // A ray leaving an emitter: the start of a light subpath.
@@ -210,7 +210,7 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
         return emitted_ray_none();
     }
     let index = pick_light(u0.x);
-    let light = lights[index];
+    let light = load_light(index);
     let pick = light.radiance.w;
     var e = emitted_ray_none();
     e.valid = true;
@@ -306,5 +306,5 @@ fn background_emission_pdf_w(dir: vec3<f32>) -> f32 {
     if params.background_light == INVALID {
         return 0.0;
     }
-    return background_light_pdf(dir) * disk_pdf(lights[params.background_light]);
+    return background_light_pdf(dir) * disk_pdf(load_light(params.background_light));
 }

@@ -30,7 +30,7 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
         return EmitterHit(beta * background_radiance(dir), w);
     }
     let material = triangle_material(tri);
-    if max3(materials[material].emission.rgb) <= 0.0 {
+    if max3(packed_material(material).emission.rgb) <= 0.0 {
         return EmitterHit(vec3<f32>(0.0), 0.0);
     }
     let ng = oct_decode(v.normals.y);
@@ -42,7 +42,7 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
     var w = 1.0;
     if HAS_AREA_LIGHTS && light != INVALID {
         let direct_pdf_a = area_light_pdf_a(light);
-        let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(lights[light].double_sided, cos_l);
+        let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(load_light(light).double_sided, cos_l);
         w = mis_weight_emitter_hit(vertex_mis_state(v), direct_pdf_a, emission_pdf_w, connections, h);
     }
     return EmitterHit(beta * emission_at(material, tri, vertex_barycentrics(v)), w);
@@ -174,7 +174,7 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     if local >= params.pixel_count {
         return;
     }
-    if slot >= eye_path_lengths[local] {
+    if slot >= eye_path_length(local) {
         contributions[index] = vec4<f32>(0.0);
         return;
     }
@@ -200,7 +200,7 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
         let light_path = local % params.light_path_count;
         let lbase = light_path * params.max_depth;
-        let length = light_path_lengths[light_path];
+        let length = light_path_length(light_path);
         // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
         let last = min(length, params.max_depth - depth);
         // One uniform per eye vertex, rotated by the golden ratio for each connection: each

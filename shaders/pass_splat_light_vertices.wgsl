@@ -10,7 +10,7 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     let index = flat_index(gid, groups);
     let local = index / params.max_depth;
     let slot = index % params.max_depth;
-    if local >= params.light_path_count || slot >= light_path_lengths[local] {
+    if local >= params.light_path_count || slot >= light_path_length(local) {
         return;
     }
     let lv = light_vertices[index];

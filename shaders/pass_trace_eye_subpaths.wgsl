@@ -1,8 +1,8 @@
 // Pass "trace_eye_subpaths": one eye subpath per pixel of the wave, from the pinhole camera
 // through BSDF sampling with Russian roulette, up to params.max_depth vertices. Every vertex
 // goes into eye_vertices (slot k = depth k+1) with its throughput and the recursive MIS
-// quantities (mis.wgsl) that the connection pass needs; the path length goes into
-// eye_path_lengths. No radiance is computed here.
+// quantities (mis.wgsl) that the connection pass needs; the path length goes into slot 0's
+// flags word. No radiance is computed here.
 
 fn camera_ray_direction(px: u32, py: u32, jitter: vec2<f32>) -> vec3<f32> {
     // Image rows are stored top first, so +y in NDC is row 0.
@@ -84,13 +84,16 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
     }
     if escaped {
         eye_vertices[base + count] = PathVertex(
-            vec4<f32>(dir, bitcast<f32>(INVALID)),
+            vec4<f32>(dir, f32_from_bits(INVALID)),
             vec4<f32>(beta, mis_state.dvcm),
             vec4<f32>(-dir, mis_state.dvc),
             vec4<u32>(0u),
         );
         count += 1u;
     }
-    eye_path_lengths[local] = count;
+    // The length into slot 0's flags word (bindings.wgsl), which holds no flags when the
+    // subpath is empty.
+    let flags0 = select(0u, eye_vertices[base].normals.w, count > 0u);
+    eye_vertices[base].normals.w = flags0 | (count << PATH_LENGTH_SHIFT);
     atomicAdd(&counters[COUNTER_RAYS_EYE], rays);
 }

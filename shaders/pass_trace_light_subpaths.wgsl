@@ -17,7 +17,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
 
     let e = sample_emission(rng_3d(&rng), rng_3d(&rng), h);
     if !e.valid || max3(e.beta) <= 0.0 {
-        light_path_lengths[local] = 0u;
+        light_vertices[base].normals.w = 0u;   // length 0 (bindings.wgsl)
         return;
     }
     // Slot 0: the emitter point, connectable to the camera only on an area light. Its
@@ -88,6 +88,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         org = sc.next_origin;
         dir = sc.wi;
     }
-    light_path_lengths[local] = count;
+    // The length into slot 0's flags word (bindings.wgsl).
+    light_vertices[base].normals.w = flags0 | (count << PATH_LENGTH_SHIFT);
     atomicAdd(&counters[COUNTER_RAYS_LIGHT], rays);
 }

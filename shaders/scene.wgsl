@@ -179,11 +179,11 @@ fn triangle_material(tri: u32) -> u32 {
     return bitcast<u32>(tri_geometry_at(3u * tri).w);
 }
 
-// The light that u in [0, 1) picks, with its pick probability (lights[i].radiance.w), in
+// The light that u in [0, 1) picks, with its pick probability (load_light(i).radiance.w), in
 // O(1): column ⌊u·n⌋ of the alias table, then its light or its alias by the fraction.
 fn pick_light(u: f32) -> u32 {
     let x = u * f32(params.light_count);
     let i = min(u32(x), params.light_count - 1u);
-    let column = light_alias[i];
+    let column = light_alias_at(i);
     return select(column.y, i, x - f32(i) < bitcast<f32>(column.x));
 }

@@ -7,11 +7,11 @@
 // A splat whose scaled value is not finite or exceeds 2^63 is dropped and counted in
 // COUNTER_SPLAT_OVERFLOWS. Entry index as in splat_float.wgsl. Needs bindings.wgsl.
 // The pairs are split over two bindings so that neither needs more than 16 bytes per entry (a
-// 3840×2160 image then fits lavapipe's and WebGPU's default 128 MiB bindings): binding 8
-// holds R and G, binding 12 holds B.
+// 3840×2160 image then fits lavapipe's and WebGPU's default 128 MiB bindings): binding 6
+// holds R and G, binding 10 holds B.
 
-@group(1) @binding(8) var<storage, read_write> splats: array<atomic<u32>>;
-@group(1) @binding(12) var<storage, read_write> splats_blue: array<atomic<u32>>;
+@group(1) @binding(6) var<storage, read_write> splats: array<atomic<u32>>;
+@group(1) @binding(10) var<storage, read_write> splats_blue: array<atomic<u32>>;
 
 const SPLAT_SCALE: f32 = 1048576.0;          // 2^20
 const TWO_POW_32: f32 = 4294967296.0;

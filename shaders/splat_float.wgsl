@@ -3,7 +3,7 @@
 // region 0 is the image, regions 1.. the strategy images (strategies.wgsl). Needs bindings.wgsl.
 // splat_fixed.wgsl offers the same two functions on plain u32 atomics.
 
-@group(1) @binding(8) var<storage, read_write> splats: array<atomic<f32>>;
+@group(1) @binding(6) var<storage, read_write> splats: array<atomic<f32>>;
 
 fn splat_add(entry: u32, c: vec3<f32>) {
     atomicAdd(&splats[3u * entry], c.x);

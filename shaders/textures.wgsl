@@ -176,7 +176,7 @@ fn shading_material(index: u32, tri: u32, b: vec2<f32>) -> Material {
 // The base colour's alpha (factor × texture × vertex colour) of material `index` at
 // barycentrics b of triangle `tri`.
 fn base_alpha(index: u32, tri: u32, b: vec2<f32>) -> f32 {
-    var a = materials[index].base_color.a;
+    var a = packed_material(index).base_color.a;
     if HAS_TEXTURES {
         a *= material_texture(index, SLOT_BASE_COLOR, tri, b, true).a * triangle_color(tri, b).a;
     }
@@ -192,7 +192,7 @@ fn coverage(index: u32, tri: u32, b: vec2<f32>) -> f32 {
     }
     let a = base_alpha(index, tri, b);
     if mode == ALPHA_MASK {
-        return select(0.0, 1.0, a >= materials[index].alpha_cutoff);
+        return select(0.0, 1.0, a >= packed_material(index).alpha_cutoff);
     }
     return clamp(a, 0.0, 1.0);
 }
@@ -221,7 +221,7 @@ fn alpha_passes(tri: u32, b: vec2<f32>, org: vec3<f32>, dir: vec3<f32>) -> bool 
 
 // Emitted radiance of material `index` at barycentrics b of triangle `tri`, where a ray hit it.
 fn emission_at(index: u32, tri: u32, b: vec2<f32>) -> vec3<f32> {
-    let e = materials[index].emission.rgb;
+    let e = packed_material(index).emission.rgb;
     if !HAS_TEXTURES {
         return e;
     }
@@ -260,7 +260,7 @@ fn normal_mapped(index: u32, tri: u32, b: vec2<f32>, n: vec3<f32>) -> vec3<f32> 
     let t = (t_raw - n * dot(n, t_raw)) / t_len;
     let sign = select(1.0, -1.0, (a3.w & 8u) != 0u);
     let bt = cross(n, t) * sign;
-    let scale = materials[index].emission.a;
+    let scale = packed_material(index).emission.a;
     let c = material_texture(index, SLOT_NORMAL, tri, b, false).rgb * 2.0 - 1.0;
     let m = normalize(vec3<f32>(c.xy * scale, c.z));
     let mapped = m.x * t + m.y * bt + m.z * n;

@@ -3,7 +3,8 @@
 //! Data flow (DESIGN.md): `scene` (CPU: glTF import, BVH, lights) → `gpu` (device, packed
 //! buffers, pipelines) → `render` (the passes of one progressive iteration) → `image` (EXR /
 //! PNG, metrics, merging) → `converge` (speed against error). The front ends (`cli`, and
-//! `viewer`, the egui window) depend on the core; the core never depends on them. `bench`
+//! `viewer`, the egui window, and `web`, the page on WebGPU) depend on the core; the core
+//! never depends on them. `bench`
 //! times the renderer's ray queries on their own (`bidir bench-rays`).
 
 pub mod bench;
@@ -14,5 +15,5 @@ pub mod gpu;
 pub mod image;
 pub mod render;
 pub mod scene;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod viewer;
+pub mod web;

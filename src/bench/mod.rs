@@ -43,7 +43,7 @@ pub fn prepare(scene: &Scene, options: RaySetOptions) -> Result<Prepared> {
         triangles.len(),
         bvh.build_seconds
     );
-    let start = std::time::Instant::now();
+    let start = web_time::Instant::now();
     let sets = ray_sets::generate(scene, &triangles, &bvh, &options);
     log::info!(
         "made {} primary, {} diffuse and {} shadow rays in {:.2} s",

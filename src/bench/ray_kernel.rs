@@ -17,7 +17,7 @@ use crate::gpu::shaders::scene_modules;
 use crate::render::Renderer;
 use crate::render::renderer::SceneBindings;
 use anyhow::{Context, Result, bail};
-use std::time::Instant;
+use web_time::Instant;
 use wgpu::util::DeviceExt;
 
 pub const BENCH_RAYS_WGSL: &str = include_str!("../../shaders/bench_rays.wgsl");

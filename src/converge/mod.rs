@@ -17,7 +17,7 @@ use crate::scene::Scene;
 use crate::scene::features::KernelFeatures;
 use anyhow::Result;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use web_time::Instant;
 
 /// The error at one moment of one algorithm's run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

@@ -1,14 +1,16 @@
 //! Scene arrays larger than one storage binding, split over several.
 //!
 //! An adapter caps each storage binding (`max_storage_buffer_binding_size`: 128 MiB on
-//! lavapipe, 1–4 GiB on most GPUs), not the memory behind all of them. The five arrays that
-//! grow with the scene — the BVH nodes, the triangles, their normals and attributes, the
-//! texels — are therefore cut into parts of a power-of-two number of elements, each part its
+//! lavapipe, 1–4 GiB on most GPUs), not the memory behind all of them. The four arrays that
+//! grow with the scene — the BVH nodes, the triangles, their normals, the texels with the
+//! triangles' attributes — are therefore cut into parts of a power-of-two number of elements, each part its
 //! own buffer and binding. Part 0 keeps the array's binding in `shaders/bindings.wgsl`; the
 //! parts after it take the bindings from [`FIRST_EXTRA_BINDING`] on, in the order of
 //! [`SplitArray::ALL`]. The WGSL that declares them, and the one accessor per array that every
 //! pass reads the array through (`bvh_node(i)`, `tri_geometry_at(i)`, …), is generated here
 //! ([`BindingParts::wgsl`]), so the pass modules are the same for any number of parts.
+//! (`surface_data` is read through `surface_data_at(i)`, and bindings.wgsl reads its words and
+//! attributes through that.)
 //!
 //! With one part (every scene that fits one binding) the accessor is a plain index and the
 //! compiled kernels are those of an unsplit array. With more, it picks the part by the index's
@@ -17,8 +19,11 @@
 
 use crate::scene::limits::human_bytes;
 
-/// The first binding of group 0 after the fixed ones (bindings.wgsl has 0..=9).
-pub const FIRST_EXTRA_BINDING: u32 = 10;
+/// The first binding of group 0 after the fixed ones (bindings.wgsl has 0..=5).
+pub const FIRST_EXTRA_BINDING: u32 = 6;
+
+/// How many arrays may be split.
+const SPLIT_ARRAYS: usize = 4;
 
 /// An array of group 0 that may be split.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -26,17 +31,15 @@ pub enum SplitArray {
     BvhNodes,
     TriGeometry,
     TriNormals,
-    TextureData,
-    TriAttributes,
+    SurfaceData,
 }
 
 impl SplitArray {
-    pub const ALL: [SplitArray; 5] = [
+    pub const ALL: [SplitArray; SPLIT_ARRAYS] = [
         SplitArray::BvhNodes,
         SplitArray::TriGeometry,
         SplitArray::TriNormals,
-        SplitArray::TextureData,
-        SplitArray::TriAttributes,
+        SplitArray::SurfaceData,
     ];
 
     fn index(self) -> usize {
@@ -49,8 +52,7 @@ impl SplitArray {
             SplitArray::BvhNodes => "bvh_nodes",
             SplitArray::TriGeometry => "tri_geometry",
             SplitArray::TriNormals => "tri_normals",
-            SplitArray::TextureData => "texture_data",
-            SplitArray::TriAttributes => "tri_attributes",
+            SplitArray::SurfaceData => "surface_data",
         }
     }
 
@@ -60,8 +62,7 @@ impl SplitArray {
             SplitArray::BvhNodes => "bvh_node",
             SplitArray::TriGeometry => "tri_geometry_at",
             SplitArray::TriNormals => "tri_normals_at",
-            SplitArray::TextureData => "texture_word",
-            SplitArray::TriAttributes => "tri_attribute",
+            SplitArray::SurfaceData => "surface_data_at",
         }
     }
 
@@ -69,17 +70,15 @@ impl SplitArray {
         match self {
             SplitArray::BvhNodes => "WideNode",
             SplitArray::TriGeometry => "vec4<f32>",
-            SplitArray::TriNormals | SplitArray::TriAttributes => "vec4<u32>",
-            SplitArray::TextureData => "u32",
+            SplitArray::TriNormals | SplitArray::SurfaceData => "vec4<u32>",
         }
     }
 
-    /// Bytes per element (a WideNode is 128; the rest are vec4s or words).
+    /// Bytes per element (a WideNode is 128; the rest are vec4s).
     pub fn element_bytes(self) -> u64 {
         match self {
             SplitArray::BvhNodes => 128,
-            SplitArray::TriGeometry | SplitArray::TriNormals | SplitArray::TriAttributes => 16,
-            SplitArray::TextureData => 4,
+            SplitArray::TriGeometry | SplitArray::TriNormals | SplitArray::SurfaceData => 16,
         }
     }
 
@@ -89,8 +88,7 @@ impl SplitArray {
             SplitArray::BvhNodes => 1,
             SplitArray::TriGeometry => 2,
             SplitArray::TriNormals => 3,
-            SplitArray::TextureData => 7,
-            SplitArray::TriAttributes => 8,
+            SplitArray::SurfaceData => 5,
         }
     }
 }
@@ -98,16 +96,16 @@ impl SplitArray {
 /// How each split array is cut: its number of parts and log2 of the elements per part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BindingParts {
-    parts: [u32; 5],
-    shift: [u32; 5],
+    parts: [u32; SPLIT_ARRAYS],
+    shift: [u32; SPLIT_ARRAYS],
 }
 
 impl Default for BindingParts {
     /// Every array in one binding.
     fn default() -> Self {
         BindingParts {
-            parts: [1; 5],
-            shift: [31; 5],
+            parts: [1; SPLIT_ARRAYS],
+            shift: [31; SPLIT_ARRAYS],
         }
     }
 }
@@ -117,7 +115,7 @@ impl BindingParts {
     /// most `max_binding` bytes, using at most `spare_bindings` bindings beyond the fixed
     /// ones. The error says what each array needs and what the adapter allows.
     pub fn plan(
-        elements: [u64; 5],
+        elements: [u64; SPLIT_ARRAYS],
         max_binding: u64,
         max_binding_name: &str,
         spare_bindings: u32,
@@ -252,7 +250,6 @@ mod tests {
             size_of::<crate::scene::bvh_wide::WideNode>(),
             size_of::<[f32; 4]>(),
             size_of::<[u32; 4]>(),
-            size_of::<u32>(),
             size_of::<[u32; 4]>(),
         ];
         for (a, s) in SplitArray::ALL.into_iter().zip(sizes) {
@@ -262,7 +259,7 @@ mod tests {
 
     #[test]
     fn arrays_that_fit_stay_whole() {
-        let p = BindingParts::plan([10, 30, 10, 100, 5], 1 << 20, "limit", 0).unwrap();
+        let p = BindingParts::plan([10, 30, 10, 100], 1 << 20, "limit", 0).unwrap();
         assert_eq!(p, BindingParts::default());
         assert_eq!(p.extra_bindings(), 0);
         assert!(p.wgsl().contains("return bvh_nodes[i];"));
@@ -270,8 +267,8 @@ mod tests {
 
     #[test]
     fn big_arrays_are_cut_into_power_of_two_parts() {
-        // 1000 B limit: 7 nodes (→ 4 per part), 62 vec4s (→ 32), 250 words (→ 128).
-        let p = BindingParts::plan([9, 65, 32, 300, 1], 1000, "limit", 10).unwrap();
+        // 1000 B limit: 7 nodes (→ 4 per part), 62 vec4s (→ 32).
+        let p = BindingParts::plan([9, 65, 32, 75], 1000, "limit", 10).unwrap();
         assert_eq!(
             (
                 p.parts(SplitArray::BvhNodes),
@@ -281,20 +278,20 @@ mod tests {
         );
         assert_eq!(p.parts(SplitArray::TriGeometry), 3);
         assert_eq!(p.parts(SplitArray::TriNormals), 1);
-        assert_eq!(p.parts(SplitArray::TextureData), 3);
+        assert_eq!(p.parts(SplitArray::SurfaceData), 3);
         assert_eq!(p.extra_bindings(), 6);
         let b: Vec<u32> = [
             (SplitArray::BvhNodes, 1),
             (SplitArray::BvhNodes, 2),
             (SplitArray::TriGeometry, 1),
             (SplitArray::TriGeometry, 2),
-            (SplitArray::TextureData, 1),
-            (SplitArray::TextureData, 2),
+            (SplitArray::SurfaceData, 1),
+            (SplitArray::SurfaceData, 2),
         ]
         .iter()
         .map(|&(a, k)| p.binding(a, k))
         .collect();
-        assert_eq!(b, (10..16).collect::<Vec<_>>());
+        assert_eq!(b, (6..12).collect::<Vec<_>>());
         assert_eq!(p.binding(SplitArray::TriNormals, 0), 3);
         let data = vec![0u8; 9 * 128];
         let parts = p.split(SplitArray::BvhNodes, &data);
@@ -306,7 +303,7 @@ mod tests {
 
     #[test]
     fn too_many_parts_is_a_clear_error() {
-        let e = BindingParts::plan([9, 65, 32, 300, 1], 1000, "the binding cap", 5).unwrap_err();
+        let e = BindingParts::plan([9, 65, 32, 75], 1000, "the binding cap", 5).unwrap_err();
         for w in [
             "bvh_nodes",
             "3 parts",
@@ -320,7 +317,7 @@ mod tests {
 
     #[test]
     fn the_generated_wgsl_validates_and_picks_parts_by_the_high_bits() {
-        let p = BindingParts::plan([9, 65, 32, 300, 1], 1000, "limit", 10).unwrap();
+        let p = BindingParts::plan([9, 65, 32, 75], 1000, "limit", 10).unwrap();
         let src = format!(
             "{}\n{}\n{}",
             crate::gpu::shaders::modules::COMMON,
@@ -332,7 +329,7 @@ mod tests {
         assert!(w.contains("let part = i >> 2u;"), "{w}");
         assert!(w.contains("return bvh_nodes_2[j];"), "{w}");
         assert!(
-            w.contains("@group(0) @binding(15) var<storage, read> texture_data_2"),
+            w.contains("@group(0) @binding(11) var<storage, read> surface_data_2"),
             "{w}"
         );
     }

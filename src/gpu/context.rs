@@ -136,6 +136,26 @@ impl GpuContext {
         Self::open(self.instance.clone(), self.adapter.clone(), limits)
     }
 
+    /// A context over a device opened elsewhere (the web page's, which eframe opens on the
+    /// browser's WebGPU adapter with the adapter's limits).
+    pub fn from_existing(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+    ) -> GpuContext {
+        let health = DeviceHealth::watch(&device);
+        GpuContext {
+            health,
+            info: adapter.get_info(),
+            has_timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+            instance,
+            adapter,
+            device,
+            queue,
+        }
+    }
+
     fn open(
         instance: wgpu::Instance,
         adapter: wgpu::Adapter,

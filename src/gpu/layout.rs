@@ -64,6 +64,10 @@ pub struct FrameParams {
     pub image_plane_dist: f32,
     pub strategies: u32,
     pub strategy_first: u32,
+    pub lights_base: u32,
+    pub alias_base: u32,
+    pub environment_base: u32,
+    pub attributes_base: u32,
     pub pad1: u32,
 }
 
@@ -204,6 +208,13 @@ mod tests {
                 ),
                 ("strategies", offset_of!(FrameParams, strategies)),
                 ("strategy_first", offset_of!(FrameParams, strategy_first)),
+                ("lights_base", offset_of!(FrameParams, lights_base)),
+                ("alias_base", offset_of!(FrameParams, alias_base)),
+                (
+                    "environment_base",
+                    offset_of!(FrameParams, environment_base),
+                ),
+                ("attributes_base", offset_of!(FrameParams, attributes_base)),
                 ("pad1", offset_of!(FrameParams, pad1)),
             ],
             size_of::<FrameParams>(),

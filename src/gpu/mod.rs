@@ -10,6 +10,7 @@ pub mod pipeline_cache;
 pub mod pipelines;
 pub mod readback;
 pub mod scene_buffers;
+pub mod scene_tables;
 pub mod shaders;
 pub mod texture_buffers;
 

@@ -3,9 +3,9 @@
 //!
 //! WebGPU counts the storage buffers of a pipeline's layout against
 //! `maxStorageBuffersPerShaderStage`: 8 guaranteed, 10 in Chromium's SwiftShader, 32 on
-//! lavapipe. The two groups declare 22, but no pass uses more than 15 of them (the connection
-//! pass; 17 with the strategy images), and the sum and resolve passes use 3 and 8. Binding 0 of group 0, the per-wave
-//! parameters with their dynamic offset, is in every pass's layout.
+//! lavapipe. The two groups declare 16, but no pass uses more than 9 of them (the connection
+//! pass; 11 with the strategy images, which a browser does not offer). Binding 0 of group 0,
+//! the per-wave parameters with their dynamic offset, is in every pass's layout.
 
 /// The bindings one pass's entry point uses, in increasing order.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -96,11 +96,11 @@ mod tests {
         let sum = bindings(Pass::SumEyeContributions, &BindingParts::default());
         // contributions, counters, eye_image.
         assert_eq!(sum.scene, [0]);
-        assert_eq!(sum.state, [2, 4, 7]);
+        assert_eq!(sum.state, [1, 3, 5]);
         let eye = bindings(Pass::TraceEyeSubpaths, &BindingParts::default());
         assert!(eye.scene.contains(&1) && eye.scene.contains(&2), "{eye:?}");
         assert!(
-            !eye.state.contains(&5),
+            !eye.state.contains(&4),
             "the eye pass reads no light vertices: {eye:?}"
         );
         let counts: Vec<u32> = Pass::ALL
@@ -121,9 +121,26 @@ mod tests {
         );
     }
 
+    /// Chromium's WebGPU (SwiftShader) allows 10 storage buffers per stage, and the page
+    /// renders with fixed-point splats and without strategy images: every pass fits, with a
+    /// binding to spare for a split array.
+    #[test]
+    fn every_pass_fits_a_browsers_storage_buffer_limit() {
+        let counts: Vec<(&str, u32)> = Pass::ALL
+            .into_iter()
+            .map(|p| {
+                (
+                    p.entry_point(),
+                    bindings(p, &BindingParts::default()).storage_buffers(),
+                )
+            })
+            .collect();
+        assert!(counts.iter().all(|&(_, n)| n <= 9), "{counts:?}");
+    }
+
     #[test]
     fn a_split_array_brings_its_parts_into_the_passes_that_read_it() {
-        let parts = BindingParts::plan([9, 65, 32, 1, 1], 1000, "limit", 10).unwrap();
+        let parts = BindingParts::plan([9, 65, 32, 1], 1000, "limit", 10).unwrap();
         let eye = bindings(Pass::TraceEyeSubpaths, &parts);
         let whole = bindings(Pass::TraceEyeSubpaths, &BindingParts::default());
         assert_eq!(

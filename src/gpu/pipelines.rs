@@ -4,7 +4,7 @@ use super::binding_parts::BindingParts;
 use super::pass_bindings::PassBindings;
 use super::shaders::{Pass, SplatMode, pass_source};
 use crate::scene::features::FeatureSet;
-use std::time::Instant;
+use web_time::Instant;
 
 /// One pass: its pipeline, over a layout of just the bindings it uses (pass_bindings.rs).
 pub struct PassPipeline {
@@ -39,8 +39,8 @@ pub struct KernelConfig {
 
 /// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl), not
 /// counting the parts of split scene arrays (binding_parts.rs).
-pub const SCENE_BINDINGS: u32 = 9;
-pub const STATE_BINDINGS: u32 = 13;
+pub const SCENE_BINDINGS: u32 = 5;
+pub const STATE_BINDINGS: u32 = 11;
 
 /// A compute-visible storage buffer entry of a bind group layout.
 pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {

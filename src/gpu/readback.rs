@@ -44,3 +44,67 @@ pub fn read_buffer_range(
     staging.unmap();
     Ok(data)
 }
+
+/// A copy of a buffer on its way back to the CPU, for a front end that must not wait (the
+/// web page: a browser completes the mapping between frames; natively, `device.poll` does).
+/// [`PendingReadback::start`] copies and asks for the mapping; [`PendingReadback::take`]
+/// hands the bytes over once the mapping is complete.
+pub struct PendingReadback {
+    staging: wgpu::Buffer,
+    state: std::sync::Arc<std::sync::atomic::AtomicU8>,
+}
+
+const READBACK_PENDING: u8 = 0;
+const READBACK_MAPPED: u8 = 1;
+const READBACK_FAILED: u8 = 2;
+
+impl PendingReadback {
+    /// Copies `size` bytes of `buffer` from byte `offset` (both multiples of 4) and submits.
+    pub fn start(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        buffer: &wgpu::Buffer,
+        offset: u64,
+        size: u64,
+    ) -> PendingReadback {
+        use std::sync::atomic::{AtomicU8, Ordering};
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback without waiting"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
+        queue.submit([encoder.finish()]);
+        let state = std::sync::Arc::new(AtomicU8::new(READBACK_PENDING));
+        let done = state.clone();
+        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let s = if r.is_ok() {
+                READBACK_MAPPED
+            } else {
+                READBACK_FAILED
+            };
+            done.store(s, Ordering::Release);
+        });
+        PendingReadback { staging, state }
+    }
+
+    /// The bytes, once the mapping is complete; None while it is not.
+    pub fn take(&self) -> Option<Result<Vec<u8>>> {
+        match self.state.load(std::sync::atomic::Ordering::Acquire) {
+            READBACK_PENDING => None,
+            READBACK_MAPPED => {
+                let bytes = self
+                    .staging
+                    .slice(..)
+                    .get_mapped_range()
+                    .map(|d| d.to_vec())
+                    .context("reading a mapped buffer");
+                self.staging.unmap();
+                Some(bytes)
+            }
+            _ => Some(Err(anyhow::anyhow!("mapping a readback buffer failed"))),
+        }
+    }
+}

@@ -1,12 +1,14 @@
 //! Packs a CPU scene into the read-only GPU buffers of bindings.wgsl group 0: BVH nodes,
-//! triangles in BVH order, materials, lights and the light CDF, the textures and vertex
-//! attributes (`texture_buffers.rs` has their layout), and the environment map
-//! (`environment_buffer.rs` has its layout). The arrays that grow with the scene are cut over
-//! several bindings where one binding cannot hold them (`binding_parts.rs`).
+//! triangles in BVH order, their normals, the small tables in one buffer (materials, lights,
+//! the lights' alias table and the environment map: `scene_tables.rs`, and
+//! `environment_buffer.rs` for the map's layout), and the textures with the vertex attributes
+//! in one (`texture_buffers.rs`). The arrays that grow with the scene are cut over several
+//! bindings where one binding cannot hold them (`binding_parts.rs`).
 
 use super::binding_parts::{BindingParts, SplitArray};
 use super::layout::{GpuLight, GpuMaterial};
 use super::pass_bindings::busiest_pass_storage_buffers;
+use super::scene_tables;
 use super::texture_buffers;
 use crate::scene::bvh::Bvh;
 use crate::scene::bvh_wide::{WideBvh, WideNode};
@@ -20,15 +22,19 @@ use wgpu::util::DeviceExt;
 
 pub struct SceneBuffers {
     /// The parts of the arrays that may be split, in [`SplitArray::ALL`] order: BVH nodes,
-    /// triangles, normals, texture words and vertex attributes.
-    pub split: [Vec<wgpu::Buffer>; 5],
+    /// triangles, normals, texture words with vertex attributes.
+    pub split: [Vec<wgpu::Buffer>; SplitArray::ALL.len()],
     /// How `split` is cut; the kernels are compiled for it.
     pub parts: BindingParts,
-    pub materials: wgpu::Buffer,
-    pub lights: wgpu::Buffer,
-    pub light_alias: wgpu::Buffer,
-    /// Binding 9: the environment map and its CDFs, or one 0 without a map.
-    pub environment: wgpu::Buffer,
+    /// Binding 4: materials, lights, their alias table, the environment map
+    /// (`scene_tables.rs`).
+    pub tables: wgpu::Buffer,
+    /// Where the tables after the materials start, and where the attributes start in
+    /// `surface_data`, in vec4s (frame parameters of the same names).
+    pub lights_base: u32,
+    pub alias_base: u32,
+    pub environment_base: u32,
+    pub attributes_base: u32,
     pub light_count: u32,
     pub background_light: Option<u32>,
     pub bytes: u64,
@@ -172,14 +178,15 @@ pub fn gpu_lights(scene: &Scene, set: &LightSet, bvh_position: &[u32]) -> Vec<Gp
 
 impl SceneBuffers {
     /// The size of every buffer [`SceneBuffers::upload`] creates, from the scene's counts.
-    pub fn needs<'a>(scene: &Scene, bvh: &WideBvh, set: &LightSet) -> [SizeNeed<'a>; 9] {
+    pub fn needs<'a>(scene: &Scene, bvh: &WideBvh, set: &LightSet) -> [SizeNeed<'a>; 5] {
         let n = scene.triangles.len() as u64;
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
-        let [textures, attributes] = texture_buffers::needs(scene);
+        let environment = scene.environment.as_ref().map_or(1, |e| {
+            super::environment_buffer::environment_floats(e.width, e.height) as u64
+        });
         [
-            textures,
-            attributes,
+            texture_buffers::needs(scene),
             SizeNeed::new(
                 "bvh_nodes",
                 bvh.nodes.len() as u64,
@@ -188,18 +195,9 @@ impl SceneBuffers {
             SizeNeed::new("tri_geometry", n, size(3 * size_of::<[f32; 4]>())),
             SizeNeed::new("tri_normals", n, size(size_of::<[u32; 4]>())),
             SizeNeed::new(
-                "materials",
-                scene.materials.len() as u64,
-                size(size_of::<GpuMaterial>()),
-            ),
-            SizeNeed::new("lights", lights, size(size_of::<GpuLight>())),
-            SizeNeed::new("light_alias", lights, size(size_of::<AliasEntry>())),
-            SizeNeed::new(
-                "environment",
-                scene.environment.as_ref().map_or(1, |e| {
-                    super::environment_buffer::environment_floats(e.width, e.height) as u64
-                }),
-                size(size_of::<f32>()),
+                "scene_tables (materials, lights, environment map)",
+                scene_tables::table_vec4s(scene.materials.len() as u64, lights, environment),
+                16,
             ),
         ]
     }
@@ -323,34 +321,23 @@ impl SceneBuffers {
                 })
                 .collect()
         };
+        let (surface, attributes_base) = texture_buffers::surface_data(scene, &bvh.triangle_order);
         let split = [
             make_parts(SplitArray::BvhNodes, bytemuck::cast_slice(&wide.nodes))?,
             make_parts(SplitArray::TriGeometry, bytemuck::cast_slice(&geometry))?,
             make_parts(SplitArray::TriNormals, bytemuck::cast_slice(&normals))?,
-            make_parts(
-                SplitArray::TextureData,
-                bytemuck::cast_slice(&texture_buffers::texture_data(scene)),
-            )?,
-            make_parts(
-                SplitArray::TriAttributes,
-                bytemuck::cast_slice(&texture_buffers::triangle_attributes(
-                    scene,
-                    &bvh.triangle_order,
-                )),
-            )?,
+            make_parts(SplitArray::SurfaceData, bytemuck::cast_slice(&surface))?,
         ];
+        let environment = super::environment_buffer::pack_environment(scene.environment.as_deref());
+        let tables = scene_tables::pack(&materials, &lights, &alias, &environment);
         Ok(SceneBuffers {
             split,
             parts,
-            materials: make("materials", bytemuck::cast_slice(&materials))?,
-            lights: make("lights", bytemuck::cast_slice(&lights))?,
-            light_alias: make("light_alias", bytemuck::cast_slice(&alias))?,
-            environment: make(
-                "environment",
-                bytemuck::cast_slice(&super::environment_buffer::pack_environment(
-                    scene.environment.as_deref(),
-                )),
-            )?,
+            tables: make("scene_tables", bytemuck::cast_slice(&tables.data))?,
+            lights_base: tables.lights_base,
+            alias_base: tables.alias_base,
+            environment_base: tables.environment_base,
+            attributes_base,
             light_count,
             background_light: set.background.map(|b| b as u32),
             bytes,

@@ -1,5 +1,8 @@
-//! Packs a scene's textures and per-triangle vertex attributes into the two storage buffers
-//! that `shaders/textures.wgsl` reads (bindings 7 and 8 of group 0).
+//! Packs a scene's textures and per-triangle vertex attributes into the one storage buffer,
+//! `surface_data` (binding 5 of group 0, an array of vec4 words), that `shaders/textures.wgsl`
+//! reads: the texture words first, padded to whole vec4s, then from vec4 `attributes_base`
+//! (a frame parameter) the attributes. One binding and not two, because a browser's WebGPU
+//! allows 8 to 10 storage buffers per shader stage.
 //!
 //! Why storage buffers and not wgpu textures: WebGPU has no bindless texture arrays, and one
 //! texture binding per image would run into the per-stage binding limits at a handful of
@@ -41,8 +44,8 @@ pub fn has_attributes(scene: &Scene) -> bool {
     !scene.attributes.is_empty()
 }
 
-/// The sizes [`texture_data`] and [`triangle_attributes`] will have, for the limit checks.
-pub fn needs<'a>(scene: &Scene) -> [SizeNeed<'a>; 2] {
+/// The size [`surface_data`] will have, for the limit checks.
+pub fn needs<'a>(scene: &Scene) -> SizeNeed<'a> {
     let texels: u64 = scene.textures.iter().map(|t| t.texels.len() as u64).sum();
     let words = HEADER_WORDS as u64
         + (MATERIAL_TEXTURE_WORDS * scene.materials.len()) as u64
@@ -53,10 +56,27 @@ pub fn needs<'a>(scene: &Scene) -> [SizeNeed<'a>; 2] {
     } else {
         1
     };
-    [
-        SizeNeed::new("texture_data", words, 4),
-        SizeNeed::new("tri_attributes", tris, 16 * ATTRIBUTE_VEC4S as u64),
-    ]
+    SizeNeed::new(
+        "surface_data",
+        words.div_ceil(4) + tris * ATTRIBUTE_VEC4S as u64,
+        16,
+    )
+}
+
+/// `surface_data`: [`texture_data`] padded to whole vec4s, then [`triangle_attributes`] in
+/// `order`; and the vec4 where the attributes start.
+pub fn surface_data(scene: &Scene, order: &[u32]) -> (Vec<[u32; 4]>, u32) {
+    let words = texture_data(scene);
+    let attributes = triangle_attributes(scene, order);
+    let mut out = Vec::with_capacity(words.len().div_ceil(4) + attributes.len());
+    out.extend(words.chunks(4).map(|c| {
+        let mut v = [0; 4];
+        v[..c.len()].copy_from_slice(c);
+        v
+    }));
+    let base = out.len() as u32;
+    out.extend(attributes);
+    (out, base)
 }
 
 fn slot_words(r: Option<&TextureRef>) -> [u32; 8] {

@@ -63,6 +63,13 @@ pub struct RenderMetadata {
 }
 
 pub fn write_exr(path: &Path, image: &ImageRgb, meta: &RenderMetadata) -> Result<()> {
+    let bytes = exr_bytes(image, meta)?;
+    std::fs::write(path, bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The EXR file of `image` (linear float, lossless), in memory: for a file, or for a browser
+/// download.
+pub fn exr_bytes(image: &ImageRgb, meta: &RenderMetadata) -> Result<Vec<u8>> {
     use exr::meta::attribute::{AttributeValue, Text};
     use exr::prelude::*;
     let w = image.width;
@@ -102,10 +109,14 @@ pub fn write_exr(path: &Path, image: &ImageRgb, meta: &RenderMetadata) -> Result
             (v[0], v[1], v[2])
         }),
     );
-    Image::from_layer(layer)
-        .write()
-        .to_file(path)
-        .with_context(|| format!("writing {}", path.display()))
+    let mut out = std::io::Cursor::new(Vec::new());
+    let image = Image::from_layer(layer);
+    let write = image.write();
+    // A browser page has no threads for exr's parallel compression.
+    #[cfg(target_arch = "wasm32")]
+    let write = write.non_parallel();
+    write.to_buffered(&mut out).context("encoding the EXR")?;
+    Ok(out.into_inner())
 }
 
 /// EXR text attributes must be Latin-1; keep ASCII and replace the rest.
@@ -124,6 +135,13 @@ fn srgb_encode(linear: f32) -> f32 {
 }
 
 pub fn write_png(path: &Path, image: &ImageRgb, exposure_ev: f32) -> Result<()> {
+    let bytes = png_bytes(image, exposure_ev)?;
+    std::fs::write(path, bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The PNG file of `image` exposed by `exposure_ev` stops, clamped and sRGB-encoded, in
+/// memory.
+pub fn png_bytes(image: &ImageRgb, exposure_ev: f32) -> Result<Vec<u8>> {
     let scale = exposure_ev.exp2();
     let mut out = image::RgbImage::new(image.width as u32, image.height as u32);
     for (i, px) in out.pixels_mut().enumerate() {
@@ -137,8 +155,10 @@ pub fn write_png(path: &Path, image: &ImageRgb, exposure_ev: f32) -> Result<()> 
             (srgb_encode(c) * 255.0 + 0.5) as u8
         }));
     }
-    out.save(path)
-        .with_context(|| format!("writing {}", path.display()))
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    out.write_to(&mut bytes, image::ImageFormat::Png)
+        .context("encoding the PNG")?;
+    Ok(bytes.into_inner())
 }
 
 /// Writes by extension: `.exr` (linear float) or `.png` (tonemapped).

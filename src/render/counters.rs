@@ -1,10 +1,13 @@
 //! The GPU counters (COUNTER_* in bindings.wgsl): non-finite samples, splat overflows and
 //! rays per pass, cleared on the GPU after every submission and summed here in 64 bits; and
-//! the end of every submission, which collects them with the pass times.
+//! the end of every submission, which collects them with the pass times. In a browser, where
+//! nothing may wait for the GPU, the counters are read back without waiting: copied out when
+//! the staging buffer is free, added up once its mapping completes, a submission or more later,
+//! and left counting on the GPU meanwhile.
 
 use super::renderer::Renderer;
 use crate::gpu::shaders::Pass;
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Counters {
@@ -41,15 +44,77 @@ const RAY_COUNTERS: [(Pass, usize); 4] = [
 impl Renderer {
     /// Waits for the submitted work, and fails if the device was lost or reported an error
     /// meanwhile (the work's results cannot be trusted then).
+    #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn wait_for_gpu(&self) -> Result<()> {
+        use anyhow::Context;
         let polled = self.device.poll(wgpu::PollType::wait_indefinitely());
         self.health.check()?;
         polled.context("waiting for the GPU")?;
         Ok(())
     }
 
+    /// Adds one readback of the counter slots to the totals.
+    fn add_counts(&mut self, c: &[u32]) {
+        let totals = &mut self.counter_totals;
+        totals.non_finite += c[0] as u64 + c[1] as u64;
+        totals.splat_overflow += c[2] as u64;
+        for (slot, (_, rays)) in RAY_COUNTERS.iter().zip(&mut totals.rays_by_pass) {
+            *rays += c[slot.1] as u64;
+            totals.rays += c[slot.1] as u64;
+        }
+    }
+
+    /// In a browser: submits `encoder` without waiting. The counters are copied out and
+    /// cleared only when the staging buffer is free; its mapping is collected by a later
+    /// submission (the browser completes it between frames). No pass times: the timer needs
+    /// a wait.
+    #[cfg(target_arch = "wasm32")]
+    pub(super) fn finish_submission(&mut self, mut encoder: wgpu::CommandEncoder) -> Result<()> {
+        use std::sync::atomic::{AtomicU8, Ordering};
+        const PENDING: u8 = 0;
+        const MAPPED: u8 = 1;
+        if let Some(state) = &self.counters_mapping {
+            match state.load(Ordering::Acquire) {
+                PENDING => {}
+                MAPPED => {
+                    let counts: Vec<u32> =
+                        bytemuck::cast_slice(&self.counters_staging.slice(..).get_mapped_range()?)
+                            .to_vec();
+                    self.counters_staging.unmap();
+                    self.add_counts(&counts);
+                    self.counters_mapping = None;
+                }
+                _ => anyhow::bail!("reading the GPU counters back failed"),
+            }
+        }
+        let copy = self.counters_mapping.is_none();
+        if copy {
+            encoder.copy_buffer_to_buffer(
+                &self.counters,
+                0,
+                &self.counters_staging,
+                0,
+                COUNTER_SLOTS * 4,
+            );
+            encoder.clear_buffer(&self.counters, 0, None);
+        }
+        self.queue.submit([encoder.finish()]);
+        if copy {
+            let state = std::sync::Arc::new(AtomicU8::new(PENDING));
+            let done = state.clone();
+            self.counters_staging
+                .slice(..)
+                .map_async(wgpu::MapMode::Read, move |r| {
+                    done.store(if r.is_ok() { MAPPED } else { 2 }, Ordering::Release);
+                });
+            self.counters_mapping = Some(state);
+        }
+        self.health.check()
+    }
+
     /// Resolves the timestamps, copies and clears the counters, submits `encoder`, waits for
     /// it, and adds its pass times and counters to the totals.
+    #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn finish_submission(&mut self, mut encoder: wgpu::CommandEncoder) -> Result<()> {
         if let Some(timer) = &self.timer {
             timer.resolve(&mut encoder);
@@ -70,18 +135,9 @@ impl Renderer {
         let slice = self.counters_staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         self.wait_for_gpu()?;
-        {
-            let data = slice.get_mapped_range()?;
-            let c: &[u32] = bytemuck::cast_slice(&data);
-            let totals = &mut self.counter_totals;
-            totals.non_finite += c[0] as u64 + c[1] as u64;
-            totals.splat_overflow += c[2] as u64;
-            for (slot, (_, rays)) in RAY_COUNTERS.iter().zip(&mut totals.rays_by_pass) {
-                *rays += c[slot.1] as u64;
-                totals.rays += c[slot.1] as u64;
-            }
-        }
+        let counts: Vec<u32> = bytemuck::cast_slice(&slice.get_mapped_range()?).to_vec();
         self.counters_staging.unmap();
+        self.add_counts(&counts);
         Ok(())
     }
 }

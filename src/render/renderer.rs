@@ -122,6 +122,9 @@ pub struct Renderer {
     pub(super) counters_staging: wgpu::Buffer,
     /// GPU counters summed over batches in 64 bits (the GPU's are 32-bit, cleared per batch).
     pub(super) counter_totals: Counters,
+    /// In a browser: the state of the counters' mapping in flight (render/counters.rs).
+    #[cfg(target_arch = "wasm32")]
+    pub(super) counters_mapping: Option<std::sync::Arc<std::sync::atomic::AtomicU8>>,
     /// Each wave's pixels and light subpaths.
     pub(super) waves: Vec<Wave>,
     /// How far the iteration being rendered in chunks has got (`step`), if one is.
@@ -233,6 +236,8 @@ impl Renderer {
             counters: state.counters,
             counters_staging: state.counters_staging,
             counter_totals: Counters::default(),
+            #[cfg(target_arch = "wasm32")]
+            counters_mapping: None,
             waves: plan.waves,
             progress: None,
             base_params,

@@ -4,7 +4,7 @@
 //! the constant frame parameters, and warm the pipelines up.
 
 use std::mem::size_of;
-use std::time::Instant;
+use web_time::Instant;
 
 use anyhow::{Result, bail};
 
@@ -26,12 +26,22 @@ use crate::scene::bvh_wide::WideBvh;
 use crate::scene::features::FeatureSet;
 use crate::scene::lights::LightSet;
 
+/// The deepest path a subpath's length can describe (common.wgsl PATH_LENGTH_SHIFT: 16 bits).
+pub const MAX_DEPTH: u32 = u16::MAX as u32;
+
 pub(super) fn check_settings(settings: &RenderSettings) -> Result<()> {
     if settings.width == 0 || settings.height == 0 {
         bail!("the image size must be at least 1×1");
     }
     if settings.max_depth == 0 {
         bail!("--max-depth must be at least 1");
+    }
+    // A subpath's length shares slot 0's flags word (common.wgsl PATH_LENGTH_SHIFT).
+    if settings.max_depth > MAX_DEPTH {
+        bail!(
+            "--max-depth {} is over the most the path state can hold, {MAX_DEPTH}",
+            settings.max_depth
+        );
     }
     if settings.light_paths == Some(0) && settings.algorithm.traces_light_subpaths() {
         bail!(
@@ -127,7 +137,7 @@ pub(super) struct MemoryPlan {
     pub accumulation_bytes: u64,
     pub wave_pixels: u64,
     pub wave_lights: u64,
-    /// The splat bindings 8 and 12 (splat_fixed.wgsl splits its pairs over both).
+    /// The splat bindings 6 and 10 (splat_fixed.wgsl splits its pairs over both).
     pub splat_bytes: [u64; 2],
     pub strategy_bytes: u64,
 }
@@ -266,10 +276,8 @@ impl StateBuffers {
             }),
             rest: vec![
                 storage("eye_vertices", eye_pixels * plan.vertex_bytes),
-                storage("eye_path_lengths", eye_pixels * 4),
                 storage("contributions", eye_pixels * depth * 16),
                 storage("light_vertices", plan.wave_lights * plan.vertex_bytes),
-                storage("light_path_lengths", plan.wave_lights * 4),
                 storage("eye_image", pixels * 16),
                 storage("accumulation_blocks", plan.accumulation_bytes),
                 storage("accumulation_residuals", pixels * 8),
@@ -400,10 +408,7 @@ fn scene_entries<'a>(
                 size: wgpu::BufferSize::new(params.size),
             }),
         },
-        buffer_entry(4, &scene.materials),
-        buffer_entry(5, &scene.lights),
-        buffer_entry(6, &scene.light_alias),
-        buffer_entry(9, &scene.environment),
+        buffer_entry(4, &scene.tables),
     ];
     for (array, buffers) in SplitArray::ALL.into_iter().zip(&scene.split) {
         for (part, buffer) in buffers.iter().enumerate() {
@@ -419,28 +424,24 @@ fn scene_entries<'a>(
 fn state_entries(s: &StateBuffers) -> Vec<wgpu::BindGroupEntry<'_>> {
     let [
         eye_vertices,
-        eye_lengths,
         contributions,
         light_vertices,
-        light_lengths,
         eye_image,
         blocks,
         residuals,
-    ] = [0, 1, 2, 3, 4, 5, 6, 7].map(|i| &s.rest[i]);
+    ] = [0, 1, 2, 3, 4, 5].map(|i| &s.rest[i]);
     vec![
         buffer_entry(0, eye_vertices),
-        buffer_entry(1, eye_lengths),
-        buffer_entry(2, contributions),
-        buffer_entry(3, &s.accumulation),
-        buffer_entry(4, &s.counters),
-        buffer_entry(5, light_vertices),
-        buffer_entry(6, light_lengths),
-        buffer_entry(7, eye_image),
-        buffer_entry(8, &s.splats),
-        buffer_entry(9, &s.strategy_means),
-        buffer_entry(10, blocks),
-        buffer_entry(11, residuals),
-        buffer_entry(12, &s.splats_blue),
+        buffer_entry(1, contributions),
+        buffer_entry(2, &s.accumulation),
+        buffer_entry(3, &s.counters),
+        buffer_entry(4, light_vertices),
+        buffer_entry(5, eye_image),
+        buffer_entry(6, &s.splats),
+        buffer_entry(7, &s.strategy_means),
+        buffer_entry(8, blocks),
+        buffer_entry(9, residuals),
+        buffer_entry(10, &s.splats_blue),
     ]
 }
 
@@ -458,6 +459,10 @@ pub(super) fn base_params(
     p.seed = settings.seed;
     p.max_depth = settings.max_depth;
     p.light_count = buffers.light_count;
+    p.lights_base = buffers.lights_base;
+    p.alias_base = buffers.alias_base;
+    p.environment_base = buffers.environment_base;
+    p.attributes_base = buffers.attributes_base;
     p.background_light = buffers.background_light.unwrap_or(u32::MAX);
     p.rr_depth = settings.rr_depth;
     p.light_paths = light_paths as u32;

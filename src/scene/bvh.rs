@@ -29,7 +29,7 @@
 //! fallback near 0). The slab test widens the box interval by a few ulps so that it never
 //! culls a box the ray truly touches.
 
-use std::time::Instant;
+use web_time::Instant;
 
 use glam::{DVec3, UVec3, Vec3, Vec3A};
 

@@ -1,12 +1,14 @@
 //! The `bidir` binary as a user runs it: the default scene renders, bad input fails with a
 //! clear message and a non-zero exit (never a panic), and Ctrl-C and a lost GPU device keep
 //! the work done. The
-//! image tools (`compare`, `merge`, `converge`) are in `tools`, `bench-rays` in `bench_rays`.
+//! image tools (`compare`, `merge`, `converge`) are in `tools`, `bench-rays` in `bench_rays`,
+//! and the web page in a real browser in `web_page`.
 
 mod bench_rays;
 mod environment;
 mod tools;
 mod viewer_smoke;
+mod web_page;
 
 use std::path::Path;
 use std::process::{Command, Output};

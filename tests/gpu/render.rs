@@ -119,3 +119,38 @@ fn chunked_iterations_equal_whole_iterations() {
     assert!(img.iter().all(|p| p.iter().all(|v| v.is_finite())));
     assert!(img.iter().map(|p| p[0]).sum::<f32>() > 0.0);
 }
+
+/// The readback the web page uses (it may not wait) hands over the same bytes as the blocking
+/// one, once the device has made progress, and nothing before the mapping completes.
+#[test]
+fn the_readback_without_waiting_returns_what_the_blocking_one_does() {
+    use bidir::gpu::readback::PendingReadback;
+    let scene = default_scene(&LoadOptions::default()).unwrap();
+    let mut r = Renderer::new(
+        ctx(),
+        &scene,
+        RenderSettings {
+            width: 16,
+            height: 16,
+            max_depth: 3,
+            algorithm: Algorithm::Pt,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    r.render(2).unwrap();
+    let blocking = r.read_image().unwrap();
+    let c = ctx();
+    let pending = PendingReadback::start(&c.device, &c.queue, r.accumulation_buffer(), 0, 16 * 256);
+    let mut polls = 0;
+    let bytes = loop {
+        if let Some(b) = pending.take() {
+            break b.unwrap();
+        }
+        polls += 1;
+        assert!(polls < 10_000, "the mapping never completed");
+        c.device.poll(wgpu::PollType::Poll).unwrap();
+    };
+    let read: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+    assert_eq!(read, &blocking[..]);
+}

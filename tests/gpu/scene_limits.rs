@@ -166,7 +166,7 @@ fn render(ctx: &GpuContext, scene: &Scene) -> (Vec<[f32; 4]>, Renderer) {
 fn a_scene_split_over_small_bindings_renders_the_same_image_bit_for_bit() {
     let cornell = default_scene(&LoadOptions::default()).unwrap();
     let terrain = textured_terrain();
-    let mut split = [false; 5];
+    let mut split = [false; SplitArray::ALL.len()];
     for (scene, mib) in [(&cornell, 2), (&terrain, 1)] {
         let small = small_context(mib, None);
         let (whole, a) = render(ctx(), scene);
@@ -197,7 +197,8 @@ fn a_scene_split_over_small_bindings_renders_the_same_image_bit_for_bit() {
         );
     }
     assert_eq!(
-        split, [true; 5],
+        split,
+        [true; SplitArray::ALL.len()],
         "every splittable array was split in one of the scenes"
     );
 }
@@ -229,10 +230,11 @@ fn upload_splits_each_array_into_parts_of_at_most_the_binding_limit() {
     }
 }
 
-/// A device that allows 15 storage buffers per shader stage, fewer than the 22 the two groups
-/// declare but as many as the busiest pass reads: each pass's layout holds only its own
-/// bindings, so the image is the same bit for bit. With 10 (Chromium's SwiftShader) the
-/// connection pass does not fit, and the error names it.
+/// A device that allows 9 storage buffers per shader stage (one less than Chromium's
+/// SwiftShader, one more than WebGPU's default), fewer than the 16 the two groups declare but
+/// as many as the busiest pass reads: each pass's layout holds only its own bindings, so the
+/// image is the same bit for bit. With 8 the connection pass does not fit, and the error
+/// names it.
 #[test]
 fn each_pass_binds_only_what_it_reads() {
     let scene = default_scene(&LoadOptions::default()).unwrap();
@@ -245,14 +247,14 @@ fn each_pass_binds_only_what_it_reads() {
             .unwrap()
     };
     let (whole, _) = render(ctx(), &scene);
-    let (fifteen, r) = render(&limited(15), &scene);
+    let (nine, r) = render(&limited(9), &scene);
     assert!(
         r.scene_bindings().is_err(),
-        "the 22-binding layouts need more than 15"
+        "the 16-binding layouts need more than 9"
     );
     let differ = whole
         .iter()
-        .zip(&fifteen)
+        .zip(&nine)
         .filter(|(x, y)| x.map(f32::to_bits) != y.map(f32::to_bits))
         .count();
     assert_eq!(differ, 0, "{differ} pixels differ with per-pass layouts");
@@ -261,15 +263,11 @@ fn each_pass_binds_only_what_it_reads() {
         height: 8,
         ..Default::default()
     };
-    let e = match Renderer::new(&limited(10), &scene, settings) {
-        Ok(_) => panic!("the connection pass reads 15 storage buffers, over 10"),
+    let e = match Renderer::new(&limited(8), &scene, settings) {
+        Ok(_) => panic!("the connection pass reads 9 storage buffers, over 8"),
         Err(e) => format!("{e:#}"),
     };
-    for w in [
-        "connect_eye_vertices 15",
-        "trace_light_subpaths 12",
-        "of 10",
-    ] {
+    for w in ["connect_eye_vertices 9", "of 8"] {
         assert!(e.contains(w), "'{w}' missing: {e}");
     }
 }

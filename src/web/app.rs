@@ -1,0 +1,624 @@
+//! The web page's eframe app: the native renderer on the browser's device, driven from the
+//! frame callback. Each frame submits at most one chunk of an iteration (render/stepping.rs),
+//! sized by how long the last one took to come back (`chunk_pacing.rs`, with
+//! `Queue::on_submitted_work_done`), and never waits: the image shown is refreshed by the
+//! display pass on the GPU, and reading it back (for automation, PNG or EXR) completes
+//! between frames (gpu/readback.rs `PendingReadback`).
+
+use super::browser::{self, Inbox};
+use super::chunk_pacing::ChunkPacing;
+use super::page_options::PageOptions;
+use crate::gpu::GpuContext;
+use crate::gpu::readback::PendingReadback;
+use crate::image::io::{ImageRgb, RenderMetadata, exr_bytes, png_bytes};
+use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::scene::{
+    LoadOptions, Scene, builtin::default_scene, gltf_import::load_gltf_from_memory,
+};
+use crate::viewer::display::{DisplayPass, DisplayTarget, Layout, Tonemapper, View};
+use crate::viewer::orbit::OrbitCamera;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use web_time::Instant;
+
+/// The first chunk of a renderer, before anything is measured.
+const FIRST_CHUNK: u32 = 4096;
+/// How long a chunk may hold the GPU: the page's frame rate while it renders on a slow GPU.
+const CHUNK_TARGET: std::time::Duration = std::time::Duration::from_millis(200);
+
+/// A chunk submitted and not yet back.
+struct ChunkInFlight {
+    submitted: Instant,
+    done: Arc<AtomicBool>,
+}
+
+/// What a readback of the image is for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Purpose {
+    /// `window.bidirImage`, once the address's spp are done.
+    Publish,
+    SavePng,
+    SaveExr,
+}
+
+pub struct WebApp {
+    gpu: GpuContext,
+    render_state: egui_wgpu::RenderState,
+    options: PageOptions,
+    scene: Scene,
+    orbit: OrbitCamera,
+    settings: RenderSettings,
+    renderer: Option<Renderer>,
+    error: Option<String>,
+    display: DisplayPass,
+    target: Option<DisplayTarget>,
+    texture: Option<egui::TextureId>,
+    /// (renderer generation, spp, tonemapper, exposure) of the image on screen.
+    shown: Option<(u64, u32, Tonemapper, f32)>,
+    generation: u64,
+    tonemapper: Tonemapper,
+    exposure: f32,
+    pacing: ChunkPacing,
+    chunk: Option<ChunkInFlight>,
+    /// Whether the next chunk back is a new renderer's first (its time is compilation).
+    first_chunk: bool,
+    /// Wall time rendering since the last restart (for samples/s), and when it started.
+    rendering_since: Option<Instant>,
+    rendered_seconds: f64,
+    /// Samples per pixel to stop at; None renders on.
+    stop_at: Option<u32>,
+    paused: bool,
+    published: bool,
+    readback: Option<(Purpose, PendingReadback)>,
+    inbox: Inbox,
+    notice: Option<String>,
+    /// Frames drawn, for the page's statistics.
+    frames: u32,
+}
+
+impl WebApp {
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        options: PageOptions,
+    ) -> Result<WebApp, Box<dyn std::error::Error + Send + Sync>> {
+        let rs = cc
+            .wgpu_render_state
+            .clone()
+            .ok_or("eframe started without its wgpu renderer")?;
+        let gpu = GpuContext::from_existing(
+            rs.instance.clone(),
+            rs.adapter.clone(),
+            rs.device.clone(),
+            rs.queue.clone(),
+        );
+        log::info!(
+            "adapter: {}; {} storage buffers per stage, {} MiB per binding",
+            gpu.adapter_label(),
+            gpu.limits().max_storage_buffers_per_shader_stage,
+            gpu.limits().max_storage_buffer_binding_size >> 20
+        );
+        let scene = default_scene(&LoadOptions::default()).map_err(|e| format!("{e:#}"))?;
+        let settings = RenderSettings {
+            width: options.width,
+            height: options.height,
+            max_depth: options.max_depth,
+            seed: options.seed,
+            algorithm: options.algorithm,
+            ..Default::default()
+        };
+        let mut app = WebApp {
+            display: DisplayPass::new(&gpu.device),
+            orbit: OrbitCamera::from_camera(&scene.camera, &scene.bounds),
+            gpu,
+            render_state: rs,
+            stop_at: options.spp,
+            options,
+            scene,
+            settings,
+            renderer: None,
+            error: None,
+            target: None,
+            texture: None,
+            shown: None,
+            generation: 0,
+            tonemapper: Tonemapper::Clamp,
+            exposure: 0.0,
+            pacing: ChunkPacing::new(CHUNK_TARGET, FIRST_CHUNK, FIRST_CHUNK),
+            chunk: None,
+            first_chunk: true,
+            rendering_since: None,
+            rendered_seconds: 0.0,
+            paused: false,
+            published: false,
+            readback: None,
+            inbox: Inbox::default(),
+            notice: None,
+            frames: 0,
+        };
+        app.rebuild();
+        Ok(app)
+    }
+
+    /// A new renderer for the scene and settings (after a load or a settings change).
+    fn rebuild(&mut self) {
+        self.renderer = None;
+        self.chunk = None;
+        self.generation += 1;
+        self.published = false;
+        let started = Instant::now();
+        match Renderer::new(&self.gpu, &self.scene, self.settings.clone()) {
+            Ok(r) => {
+                self.pacing = ChunkPacing::new(CHUNK_TARGET, FIRST_CHUNK, r.iteration_pixels());
+                self.first_chunk = true;
+                log::info!(
+                    "{}: renderer ready in {:.2} s",
+                    self.scene.name,
+                    started.elapsed().as_secs_f64()
+                );
+                self.renderer = Some(r);
+                self.error = None;
+                self.restart_clock();
+            }
+            Err(e) => self.fail(format!("{}: {e:#}", self.scene.name)),
+        }
+    }
+
+    fn restart_clock(&mut self) {
+        self.rendering_since = None;
+        self.rendered_seconds = 0.0;
+    }
+
+    fn fail(&mut self, e: String) {
+        log::error!("{e}");
+        browser::set_title("bidir: failed");
+        self.error = Some(e);
+    }
+
+    /// Loads the files of the inbox: one .glb, or one .gltf with the files it refers to.
+    fn take_files(&mut self) {
+        let files: Vec<_> = self.inbox.borrow_mut().drain(..).collect();
+        if files.is_empty() {
+            return;
+        }
+        let mut read = Vec::new();
+        for f in files {
+            match f {
+                Ok(f) => read.push(f),
+                Err(e) => return self.fail(e),
+            }
+        }
+        let is_scene = |n: &str| {
+            let n = n.to_ascii_lowercase();
+            n.ends_with(".glb") || n.ends_with(".gltf")
+        };
+        let Some((name, bytes)) = read.iter().find(|(n, _)| is_scene(n)) else {
+            let names: Vec<&str> = read.iter().map(|(n, _)| n.as_str()).collect();
+            return self.fail(format!(
+                "{}: none of these is a .glb or .gltf scene",
+                names.join(", ")
+            ));
+        };
+        // A .gltf's buffers and images are the other files, by name (the browser hands over
+        // names without folders).
+        let resolve = |uri: &str| {
+            let uri = uri.rsplit('/').next().unwrap_or(uri);
+            read.iter()
+                .find(|(n, _)| n == uri || percent_decoded(uri) == *n)
+                .map(|(_, b)| b.clone())
+        };
+        match load_gltf_from_memory(name, bytes, &resolve, &LoadOptions::default()) {
+            Ok(mut scene) => {
+                log::info!("{name}: {} triangles", scene.triangles.len());
+                // Named as the CLI names a file's scene: by its stem.
+                scene.name = name
+                    .rsplit_once('.')
+                    .map_or(name.as_str(), |(s, _)| s)
+                    .to_string();
+                self.orbit = OrbitCamera::from_camera(&scene.camera, &scene.bounds);
+                self.scene = scene;
+                self.stop_at = self.options.spp;
+                self.rebuild();
+                browser::set_title(&format!("bidir: loaded {name}"));
+                self.notice = Some(format!("loaded {name}"));
+            }
+            Err(e) => self.fail(format!("{e:#}")),
+        }
+    }
+
+    fn done(&self) -> bool {
+        let spp = self.renderer.as_ref().map_or(0, Renderer::samples);
+        self.stop_at.is_some_and(|n| spp >= n)
+    }
+
+    /// The render loop's share of a frame: collects the chunk that came back, submits the
+    /// next one, and starts the automation readback when the address's spp are done.
+    fn render(&mut self) {
+        if let Some(c) = &self.chunk {
+            if !c.done.load(Ordering::Acquire) {
+                return;
+            }
+            if self.first_chunk {
+                // Mostly the driver compiling the pipelines at their first use.
+                log::info!(
+                    "the first chunk came back after {:.2} s",
+                    c.submitted.elapsed().as_secs_f64()
+                );
+                self.first_chunk = false;
+            } else {
+                self.pacing.record(c.submitted.elapsed());
+            }
+            self.chunk = None;
+            // The tab's title follows the progress (and tells automation where it is).
+            let spp = self.renderer.as_ref().map_or(0, Renderer::samples);
+            if !self.done() {
+                browser::set_title(&format!("bidir: {spp} spp"));
+            }
+        }
+        if self.done() && !self.published && self.readback.is_none() {
+            self.start_readback(Purpose::Publish);
+        }
+        if self.renderer.is_none() {
+            return;
+        }
+        if self.paused || self.done() || self.error.is_some() {
+            if let Some(t) = self.rendering_since.take() {
+                self.rendered_seconds += t.elapsed().as_secs_f64();
+            }
+            return;
+        }
+        let Some(renderer) = self.renderer.as_mut() else {
+            return;
+        };
+        self.rendering_since.get_or_insert_with(Instant::now);
+        let pixels = self.pacing.next();
+        let submitted = Instant::now();
+        match renderer.step(pixels) {
+            Ok(_) => {
+                let done = Arc::new(AtomicBool::new(false));
+                let flag = done.clone();
+                self.gpu
+                    .queue
+                    .on_submitted_work_done(move || flag.store(true, Ordering::Release));
+                self.chunk = Some(ChunkInFlight { submitted, done });
+            }
+            Err(e) => self.fail(format!("rendering failed: {e:#}")),
+        }
+    }
+
+    fn start_readback(&mut self, purpose: Purpose) {
+        let Some(r) = &self.renderer else {
+            return;
+        };
+        let bytes = self.settings.width as u64 * self.settings.height as u64 * 16;
+        let pending = PendingReadback::start(
+            &self.gpu.device,
+            &self.gpu.queue,
+            r.accumulation_buffer(),
+            0,
+            bytes,
+        );
+        self.readback = Some((purpose, pending));
+    }
+
+    fn seconds(&self) -> f64 {
+        self.rendered_seconds
+            + self
+                .rendering_since
+                .map_or(0.0, |t| t.elapsed().as_secs_f64())
+    }
+
+    fn samples_per_second(&self) -> f64 {
+        let spp = self.renderer.as_ref().map_or(0, Renderer::samples) as f64;
+        let pixels = self.settings.width as f64 * self.settings.height as f64;
+        spp * pixels / self.seconds().max(1e-9)
+    }
+
+    /// Hands a completed readback to its purpose.
+    fn finish_readback(&mut self) {
+        let Some((purpose, pending)) = &self.readback else {
+            return;
+        };
+        let Some(bytes) = pending.take() else {
+            return;
+        };
+        let purpose = *purpose;
+        self.readback = None;
+        let bytes = match bytes {
+            Ok(b) => b,
+            Err(e) => return self.fail(format!("reading the image back failed: {e:#}")),
+        };
+        let rgba: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+        let (w, h) = (self.settings.width, self.settings.height);
+        let spp = self.renderer.as_ref().map_or(0, Renderer::samples);
+        match purpose {
+            Purpose::Publish => {
+                let rgb: Vec<f32> = rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+                let stats = [
+                    ("spp", spp.into()),
+                    ("width", w.into()),
+                    ("height", h.into()),
+                    ("seconds", self.seconds().into()),
+                    ("samples_per_second", self.samples_per_second().into()),
+                    ("adapter", self.gpu.adapter_label().into()),
+                    ("frames", self.frames.into()),
+                    ("chunk_pixels", self.pacing.next().into()),
+                    ("scene", self.scene.name.clone().into()),
+                ];
+                browser::publish_image(&rgb, &stats);
+                browser::set_title(&format!("bidir: done {spp} spp"));
+                self.published = true;
+                log::info!(
+                    "{spp} spp in {:.2} s: {:.3} M samples/s",
+                    self.seconds(),
+                    self.samples_per_second() * 1e-6
+                );
+            }
+            Purpose::SavePng | Purpose::SaveExr => {
+                let image = ImageRgb::from_rgba(w, h, rgba);
+                let stem = format!(
+                    "{}_{}_{spp}spp",
+                    self.scene.name,
+                    self.settings.algorithm.name()
+                );
+                let saved = if purpose == Purpose::SavePng {
+                    png_bytes(&image, self.exposure)
+                        .map(|b| (format!("{stem}.png"), "image/png", b))
+                } else {
+                    let meta = RenderMetadata {
+                        spp,
+                        seed: self.settings.seed,
+                        max_depth: self.settings.max_depth,
+                        algorithm: self.settings.algorithm.name().to_string(),
+                        scene: self.scene.name.clone(),
+                        merged_seeds: Vec::new(),
+                    };
+                    exr_bytes(&image, &meta).map(|b| (format!("{stem}.exr"), "image/x-exr", b))
+                };
+                match saved
+                    .map_err(|e| format!("{e:#}"))
+                    .and_then(|(name, mime, b)| browser::download(&name, mime, &b).map(|()| name))
+                {
+                    Ok(name) => self.notice = Some(format!("saved {name}")),
+                    Err(e) => self.fail(format!("saving failed: {e}")),
+                }
+            }
+        }
+    }
+
+    /// Runs the display pass when the image or the display settings changed.
+    fn refresh_display(&mut self) {
+        let Some(renderer) = &self.renderer else {
+            return;
+        };
+        let shown = (
+            self.generation,
+            renderer.samples(),
+            self.tonemapper,
+            self.exposure,
+        );
+        if self.shown == Some(shown) {
+            return;
+        }
+        let Ok(layout) = Layout::of(View::Image, renderer) else {
+            return;
+        };
+        let device = &self.render_state.device;
+        let size = layout.size();
+        if self.target.as_ref().map(|t| t.size) != Some(size) {
+            let target = DisplayTarget::new(device, size);
+            let mut egui_renderer = self.render_state.renderer.write();
+            match self.texture {
+                Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
+                    device,
+                    &target.egui_view,
+                    wgpu::FilterMode::Nearest,
+                    id,
+                ),
+                None => {
+                    self.texture = Some(egui_renderer.register_native_texture(
+                        device,
+                        &target.egui_view,
+                        wgpu::FilterMode::Nearest,
+                    ))
+                }
+            }
+            self.target = Some(target);
+        }
+        let target = self.target.as_ref().expect("created above");
+        self.display.run(
+            device,
+            &self.render_state.queue,
+            renderer.accumulation_buffer(),
+            renderer.strategy_means_buffer(),
+            &layout,
+            self.tonemapper,
+            self.exposure,
+            target,
+        );
+        self.shown = Some(shown);
+    }
+
+    fn controls(&mut self, ui: &mut egui::Ui) {
+        ui.heading("bidir");
+        ui.label(format!(
+            "{} — {}",
+            self.scene.name,
+            self.gpu.adapter_label()
+        ));
+        ui.separator();
+        let mut s = self.settings.clone();
+        ui.horizontal(|ui| {
+            ui.label("Algorithm");
+            for (a, label) in [
+                (Algorithm::Pt, "PT"),
+                (Algorithm::Lt, "LT"),
+                (Algorithm::Bpt, "BPT"),
+            ] {
+                ui.selectable_value(&mut s.algorithm, a, label);
+            }
+        });
+        ui.add(egui::Slider::new(&mut s.max_depth, 1..=32).text("max depth"));
+        ui.horizontal(|ui| {
+            ui.label("Size");
+            ui.add(egui::DragValue::new(&mut s.width).range(16..=4096));
+            ui.label("×");
+            ui.add(egui::DragValue::new(&mut s.height).range(16..=4096));
+        });
+        if s != self.settings && !ui.ctx().input(|i| i.pointer.any_down()) {
+            self.settings = s;
+            self.rebuild();
+        }
+        ui.separator();
+        ui.horizontal(|ui| {
+            let label = if self.paused { "Resume" } else { "Pause" };
+            if ui.button(label).clicked() {
+                self.paused = !self.paused;
+            }
+            if ui.button("Restart").clicked()
+                && let Some(r) = &mut self.renderer
+            {
+                r.restart(self.settings.seed);
+                self.chunk = None;
+                self.published = false;
+                self.restart_clock();
+            }
+        });
+        let mut limit = self.stop_at.is_some();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut limit, "stop at");
+            let mut n = self.stop_at.unwrap_or(256);
+            ui.add_enabled(limit, egui::DragValue::new(&mut n).range(1..=1 << 20));
+            ui.label("spp");
+            self.stop_at = limit.then_some(n);
+        });
+        ui.separator();
+        ui.heading("Display");
+        egui::ComboBox::from_label("tonemapper")
+            .selected_text(self.tonemapper.label())
+            .show_ui(ui, |ui| {
+                for t in Tonemapper::ALL {
+                    ui.selectable_value(&mut self.tonemapper, t, t.label());
+                }
+            });
+        ui.add(egui::Slider::new(&mut self.exposure, -8.0..=8.0).text("exposure (EV)"));
+        ui.separator();
+        ui.heading("Camera");
+        ui.label("Drag on the image to orbit, scroll to dolly.");
+        ui.separator();
+        ui.heading("Files");
+        if ui
+            .button("Open a scene…")
+            .on_hover_text("a .glb, or a .gltf with its files; or drop them on the page")
+            .clicked()
+            && let Err(e) = browser::pick_files(&self.inbox, ui.ctx())
+        {
+            self.fail(e);
+        }
+        ui.horizontal(|ui| {
+            let idle = self.readback.is_none() && self.renderer.is_some();
+            if ui
+                .add_enabled(idle, egui::Button::new("Save PNG"))
+                .clicked()
+            {
+                self.start_readback(Purpose::SavePng);
+            }
+            if ui
+                .add_enabled(idle, egui::Button::new("Save EXR"))
+                .clicked()
+            {
+                self.start_readback(Purpose::SaveExr);
+            }
+        });
+        ui.separator();
+        let spp = self.renderer.as_ref().map_or(0, Renderer::samples);
+        ui.label(format!("{spp} spp in {:.1} s", self.seconds()));
+        ui.label(format!(
+            "{:.3} M samples/s",
+            self.samples_per_second() * 1e-6
+        ));
+        if let Some(n) = &self.notice {
+            ui.label(n.as_str());
+        }
+        if let Some(e) = &self.error {
+            ui.colored_label(egui::Color32::LIGHT_RED, e.as_str());
+        }
+    }
+
+    fn image(&mut self, ui: &mut egui::Ui) {
+        let Some(id) = self.texture else {
+            ui.label("Preparing the renderer…");
+            return;
+        };
+        let (w, h) = (self.settings.width as f32, self.settings.height as f32);
+        let avail = ui.available_size();
+        let scale = (avail.x / w).min(avail.y / h).clamp(0.1, 4.0);
+        let response = ui.add(
+            egui::Image::new((id, egui::vec2(w, h) * scale)).sense(egui::Sense::click_and_drag()),
+        );
+        let drag = response.drag_delta();
+        let scroll = if response.hovered() {
+            ui.input(|i| i.smooth_scroll_delta.y)
+        } else {
+            0.0
+        };
+        if drag != egui::Vec2::ZERO || scroll != 0.0 {
+            if drag != egui::Vec2::ZERO {
+                self.orbit.orbit(-drag.x * 0.01, -drag.y * 0.01);
+            }
+            if scroll != 0.0 {
+                self.orbit.dolly(scroll / 50.0);
+            }
+            if let Some(r) = &mut self.renderer {
+                r.set_camera(&self.orbit.camera());
+                self.chunk = None;
+                self.published = false;
+                self.restart_clock();
+            }
+        }
+    }
+}
+
+/// `%20` and the like in a URI, as the file's own name has them decoded.
+fn percent_decoded(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+impl eframe::App for WebApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.frames += 1;
+        let dropped: Vec<egui::DroppedFileHandle> = ui.input(|i| i.raw.dropped_files.clone());
+        if !dropped.is_empty() {
+            browser::read_dropped(dropped, &self.inbox, ui.ctx());
+        }
+        self.take_files();
+        self.render();
+        self.finish_readback();
+        self.refresh_display();
+        egui::Panel::right("controls")
+            .resizable(false)
+            .default_size(250.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
+            });
+        egui::CentralPanel::default().show(ui, |ui| self.image(ui));
+        if self.chunk.is_some() || self.readback.is_some() || (!self.paused && !self.done()) {
+            ui.ctx().request_repaint();
+        }
+    }
+}

@@ -74,6 +74,8 @@ pub struct WebApp {
     notice: Option<String>,
     /// Frames drawn, for the page's statistics.
     frames: u32,
+    /// Where the image is on the canvas, in device pixels: x, y, width, height.
+    image_rect: [f32; 4],
 }
 
 impl WebApp {
@@ -134,6 +136,7 @@ impl WebApp {
             inbox: Inbox::default(),
             notice: None,
             frames: 0,
+            image_rect: [0.0; 4],
         };
         app.rebuild();
         Ok(app)
@@ -342,6 +345,16 @@ impl WebApp {
                     ("adapter", self.gpu.adapter_label().into()),
                     ("frames", self.frames.into()),
                     ("chunk_pixels", self.pacing.next().into()),
+                    (
+                        "image_rect",
+                        js_sys::Array::of4(
+                            &self.image_rect[0].into(),
+                            &self.image_rect[1].into(),
+                            &self.image_rect[2].into(),
+                            &self.image_rect[3].into(),
+                        )
+                        .into(),
+                    ),
                     ("scene", self.scene.name.clone().into()),
                 ];
                 browser::publish_image(&rgb, &stats);
@@ -551,10 +564,24 @@ impl WebApp {
         };
         let (w, h) = (self.settings.width as f32, self.settings.height as f32);
         let avail = ui.available_size();
-        let scale = (avail.x / w).min(avail.y / h).clamp(0.1, 4.0);
+        let ppp = ui.ctx().pixels_per_point();
+        // Automated (the address gives spp): one image pixel per screen pixel, so that a
+        // screenshot shows what the PNG writer writes.
+        let scale = if self.options.spp.is_some() {
+            1.0 / ppp
+        } else {
+            (avail.x / w).min(avail.y / h).clamp(0.1, 4.0)
+        };
         let response = ui.add(
             egui::Image::new((id, egui::vec2(w, h) * scale)).sense(egui::Sense::click_and_drag()),
         );
+        let r = response.rect;
+        self.image_rect = [
+            r.min.x * ppp,
+            r.min.y * ppp,
+            r.width() * ppp,
+            r.height() * ppp,
+        ];
         let drag = response.drag_delta();
         let scroll = if response.hovered() {
             ui.input(|i| i.smooth_scroll_delta.y)

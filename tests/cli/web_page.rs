@@ -104,6 +104,8 @@ struct PageResult {
     title: String,
     stats: serde_json::Value,
     image: Vec<f32>,
+    /// The image on the canvas, screenshotted (PNG bytes).
+    screen: Option<Vec<u8>>,
     log: String,
 }
 
@@ -152,6 +154,7 @@ fn drive(query: &str, drops: &[&Path], dir: &Path) -> PageResult {
         title: v["title"].as_str().unwrap_or("").to_string(),
         stats: v["stats"].clone(),
         image,
+        screen: v["screen"].as_str().map(decode_base64),
         log,
     }
 }
@@ -220,6 +223,7 @@ fn the_page_renders_the_cornell_box_like_the_native_renderer() {
     assert_eq!(page.image.len(), w * h * 3, "{}", page.log);
     assert!(page.image.iter().all(|v| v.is_finite() && *v >= 0.0));
     eprintln!("page stats: {}", page.stats);
+    the_screen_shows_what_the_png_writer_writes(&page, w, h);
 
     let native_render = |seed: u32, out: &str| -> Vec<f32> {
         let o = bidir(
@@ -301,6 +305,40 @@ fn the_page_renders_the_cornell_box_like_the_native_renderer() {
          between two native renders of different seeds",
         100.0 * same_seed,
         100.0 * independent
+    );
+}
+
+/// What reaches the screen: the page's canvas, screenshotted where it shows the image (one
+/// image pixel per screen pixel when automated), against the PNG writer's encoding of the
+/// same accumulation (exposure 0, clamp), within 2/255.
+fn the_screen_shows_what_the_png_writer_writes(page: &PageResult, w: usize, h: usize) {
+    let screen = page.screen.as_ref().expect("the driver took no screenshot");
+    let screen = image::load_from_memory(screen)
+        .expect("the screenshot is a PNG")
+        .to_rgb8();
+    assert_eq!(
+        (screen.width() as usize, screen.height() as usize),
+        (w, h),
+        "{}",
+        page.stats
+    );
+    let rgba: Vec<[f32; 4]> = page
+        .image
+        .chunks_exact(3)
+        .map(|p| [p[0], p[1], p[2], 1.0])
+        .collect();
+    let linear = bidir::image::ImageRgb::from_rgba(w as u32, h as u32, &rgba);
+    let png = bidir::image::io::png_bytes(&linear, 0.0).unwrap();
+    let written = image::load_from_memory(&png).unwrap().to_rgb8();
+    let worst = screen
+        .pixels()
+        .zip(written.pixels())
+        .map(|(a, b)| (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap())
+        .max()
+        .unwrap();
+    assert!(
+        worst <= 2,
+        "the screen differs from the PNG writer by up to {worst}/255"
     );
 }
 

@@ -7,8 +7,9 @@
 // Opens URL and waits until the page's title says "bidir: done N spp" or "bidir: failed".
 // With --drop, it first waits for the page to finish its own render, then drops FILEs on the
 // canvas as a user would (a DataTransfer on a drop event), and waits for "bidir: loaded" and
-// the next "done". Writes {title, stats, log, image} to OUT.json, where image is
-// window.bidirImage (linear RGB, top row first) as base64 of little-endian f32.
+// the next "done". Writes {title, stats, log, image, screen} to OUT.json, where image is
+// window.bidirImage (linear RGB, top row first) as base64 of little-endian f32, and screen a
+// screenshot of the image on the canvas (base64 PNG).
 // CHROMIUM names the browser (default /usr/bin/chromium).
 import puppeteer from "puppeteer-core";
 import { readFileSync, writeFileSync } from "node:fs";
@@ -89,6 +90,15 @@ try {
   }
   result.title = await page.title();
   result.stats = await page.evaluate(() => window.bidirStats ?? null);
+  // What reaches the screen: the image's rectangle of the canvas, as a PNG (base64).
+  const r = result.stats?.image_rect;
+  if (r && r[2] > 0 && r[3] > 0) {
+    await new Promise((done) => setTimeout(done, 500));
+    result.screen = await page.screenshot({
+      clip: { x: r[0], y: r[1], width: r[2], height: r[3] },
+      encoding: "base64",
+    });
+  }
   result.image = await page.evaluate(() => {
     const img = window.bidirImage;
     if (!img) return null;

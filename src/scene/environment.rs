@@ -12,7 +12,7 @@
 use super::environment_distribution::Distribution2D;
 use anyhow::{Result, anyhow, bail};
 use glam::{DVec3, Vec3};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The largest file read as an environment map.
 pub const MAX_ENVIRONMENT_FILE_BYTES: u64 = 1 << 30;
@@ -61,8 +61,9 @@ fn luminance(c: [f32; 3]) -> f64 {
     0.2126 * c[0] as f64 + 0.7152 * c[1] as f64 + 0.0722 * c[2] as f64
 }
 
-/// Decodes `.exr` or `.hdr` into (width, height, texels), checking the size from the header.
-fn decode(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>)> {
+/// Decodes `.exr` or `.hdr` (`extension`, lower case) from `bytes` into (width, height,
+/// texels), checking the size from the header.
+fn decode(bytes: &[u8], extension: Option<&str>) -> Result<(usize, usize, Vec<[f32; 3]>)> {
     let check = |w: u64, h: u64| -> Result<()> {
         if w == 0 || h == 0 {
             bail!("the image is empty ({w}×{h})");
@@ -74,10 +75,10 @@ fn decode(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>)> {
         }
         Ok(())
     };
-    match crate::image::io::extension(path).as_deref() {
+    match extension {
         Some("exr") => {
             use exr::prelude::*;
-            let meta = exr::meta::MetaData::read_from_file(path, false)
+            let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
                 .map_err(|e| anyhow!("not a readable OpenEXR file: {e}"))?;
             let header = meta
                 .headers
@@ -85,21 +86,29 @@ fn decode(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>)> {
                 .ok_or_else(|| anyhow!("the OpenEXR file has no layer"))?;
             let size = header.layer_size;
             check(size.width() as u64, size.height() as u64)?;
-            let image = read_first_rgba_layer_from_file(
-                path,
-                |res, _| (res.width(), vec![[0.0f32; 3]; res.width() * res.height()]),
-                |img: &mut (usize, Vec<[f32; 3]>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-                    img.1[pos.y() * img.0 + pos.x()] = [r, g, b];
-                },
-            )
-            .map_err(|e| anyhow!("cannot decode the OpenEXR image: {e}"))?;
+            let reader = read()
+                .no_deep_data()
+                .largest_resolution_level()
+                .rgba_channels(
+                    |res, _| (res.width(), vec![[0.0f32; 3]; res.width() * res.height()]),
+                    |img: &mut (usize, Vec<[f32; 3]>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                        img.1[pos.y() * img.0 + pos.x()] = [r, g, b];
+                    },
+                )
+                .first_valid_layer()
+                .all_attributes();
+            // A browser page has no threads for exr's parallel decompression.
+            #[cfg(target_arch = "wasm32")]
+            let reader = reader.non_parallel();
+            let image = reader
+                .from_buffered(std::io::Cursor::new(bytes))
+                .map_err(|e| anyhow!("cannot decode the OpenEXR image: {e}"))?;
             let (w, texels) = image.layer_data.channel_data.pixels;
             Ok((w, texels.len() / w.max(1), texels))
         }
         Some("hdr") => {
             use image::ImageDecoder;
-            let file = std::fs::File::open(path).map_err(|e| anyhow!("cannot open: {e}"))?;
-            let decoder = image::codecs::hdr::HdrDecoder::new(std::io::BufReader::new(file))
+            let decoder = image::codecs::hdr::HdrDecoder::new(std::io::Cursor::new(bytes))
                 .map_err(|e| anyhow!("not a readable Radiance .hdr file: {e}"))?;
             let (w, h) = decoder.dimensions();
             check(w as u64, h as u64)?;
@@ -120,13 +129,7 @@ impl EnvironmentMap {
     /// Loads `opts.path`. Errors name the file and the problem; a decoder panic is an error.
     pub fn load(opts: &EnvironmentOptions) -> Result<EnvironmentMap> {
         let name = opts.path.display().to_string();
-        let result = (|| -> Result<EnvironmentMap> {
-            if !(opts.intensity.is_finite() && opts.intensity >= 0.0) {
-                bail!("--environment-intensity must be finite and non-negative");
-            }
-            if !opts.rotation_deg.is_finite() {
-                bail!("--environment-rotation must be finite");
-            }
+        let bytes = (|| -> Result<Vec<u8>> {
             let meta = std::fs::metadata(&opts.path).map_err(|e| anyhow!("cannot read: {e}"))?;
             if !meta.is_file() {
                 bail!("not a file");
@@ -134,7 +137,40 @@ impl EnvironmentMap {
             if meta.len() > MAX_ENVIRONMENT_FILE_BYTES {
                 bail!("the file is {} bytes, over the cap of 1 GiB", meta.len());
             }
-            let decoded = std::panic::catch_unwind(|| decode(&opts.path))
+            std::fs::read(&opts.path).map_err(|e| anyhow!("cannot read: {e}"))
+        })()
+        .map_err(|e| anyhow!("{name}: {e:#}"))?;
+        let extension = crate::image::io::extension(&opts.path);
+        Self::from_bytes(
+            name,
+            &bytes,
+            extension.as_deref(),
+            opts.intensity,
+            opts.rotation_deg,
+        )
+    }
+
+    /// Decodes a map from the bytes of an `.exr` or `.hdr` file (`extension`, lower case):
+    /// for a file, or for one dropped on the web page. Errors name `name` and the problem; a
+    /// decoder panic is an error.
+    pub fn from_bytes(
+        name: String,
+        bytes: &[u8],
+        extension: Option<&str>,
+        intensity: f32,
+        rotation_deg: f32,
+    ) -> Result<EnvironmentMap> {
+        let result = (|| -> Result<EnvironmentMap> {
+            if !(intensity.is_finite() && intensity >= 0.0) {
+                bail!("--environment-intensity must be finite and non-negative");
+            }
+            if !rotation_deg.is_finite() {
+                bail!("--environment-rotation must be finite");
+            }
+            if bytes.len() as u64 > MAX_ENVIRONMENT_FILE_BYTES {
+                bail!("the file is {} bytes, over the cap of 1 GiB", bytes.len());
+            }
+            let decoded = std::panic::catch_unwind(|| decode(bytes, extension))
                 .map_err(|_| anyhow!("the decoder failed on a malformed file"))??;
             let (width, height, texels) = decoded;
             if texels.len() != width * height {
@@ -148,8 +184,8 @@ impl EnvironmentMap {
                 width,
                 height,
                 texels,
-                opts.intensity,
-                opts.rotation_deg,
+                intensity,
+                rotation_deg,
             ))
         })();
         result.map_err(|e| anyhow!("{name}: {e:#}"))

@@ -12,6 +12,7 @@ use crate::gpu::GpuContext;
 use crate::gpu::readback::PendingReadback;
 use crate::image::io::{ImageRgb, RenderMetadata, exr_bytes, png_bytes};
 use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::scene::environment::EnvironmentMap;
 use crate::scene::{
     LoadOptions, Scene, builtin::default_scene, gltf_import::load_gltf_from_memory,
 };
@@ -190,42 +191,59 @@ impl WebApp {
                 Err(e) => return self.fail(e),
             }
         }
-        let is_scene = |n: &str| {
-            let n = n.to_ascii_lowercase();
-            n.ends_with(".glb") || n.ends_with(".gltf")
-        };
-        let Some((name, bytes)) = read.iter().find(|(n, _)| is_scene(n)) else {
+        let lower = |n: &str| n.to_ascii_lowercase();
+        let is_scene = |n: &str| lower(n).ends_with(".glb") || lower(n).ends_with(".gltf");
+        let is_environment = |n: &str| lower(n).ends_with(".exr") || lower(n).ends_with(".hdr");
+        let scene_file = read.iter().find(|(n, _)| is_scene(n));
+        let environment_file = read.iter().find(|(n, _)| is_environment(n));
+        if scene_file.is_none() && environment_file.is_none() {
             let names: Vec<&str> = read.iter().map(|(n, _)| n.as_str()).collect();
             return self.fail(format!(
-                "{}: none of these is a .glb or .gltf scene",
+                "{}: none of these is a .glb or .gltf scene or an .exr or .hdr environment map",
                 names.join(", ")
             ));
-        };
-        // A .gltf's buffers and images are the other files, by name (the browser hands over
-        // names without folders).
-        let resolve = |uri: &str| {
-            let uri = uri.rsplit('/').next().unwrap_or(uri);
-            read.iter()
-                .find(|(n, _)| n == uri || percent_decoded(uri) == *n)
-                .map(|(_, b)| b.clone())
-        };
-        match load_gltf_from_memory(name, bytes, &resolve, &LoadOptions::default()) {
-            Ok(mut scene) => {
-                log::info!("{name}: {} triangles", scene.triangles.len());
-                // Named as the CLI names a file's scene: by its stem.
-                scene.name = name
-                    .rsplit_once('.')
-                    .map_or(name.as_str(), |(s, _)| s)
-                    .to_string();
-                self.orbit = OrbitCamera::from_camera(&scene.camera, &scene.bounds);
-                self.scene = scene;
-                self.stop_at = self.options.spp;
-                self.rebuild();
-                browser::set_title(&format!("bidir: loaded {name}"));
-                self.notice = Some(format!("loaded {name}"));
-            }
-            Err(e) => self.fail(format!("{e:#}")),
         }
+        let mut loaded = Vec::new();
+        if let Some((name, bytes)) = scene_file {
+            // A .gltf's buffers and images are the other files, by name (the browser hands
+            // over names without folders).
+            let resolve = |uri: &str| {
+                let uri = uri.rsplit('/').next().unwrap_or(uri);
+                read.iter()
+                    .find(|(n, _)| n == uri || percent_decoded(uri) == *n)
+                    .map(|(_, b)| b.clone())
+            };
+            match load_gltf_from_memory(name, bytes, &resolve, &LoadOptions::default()) {
+                Ok(mut scene) => {
+                    log::info!("{name}: {} triangles", scene.triangles.len());
+                    // Named as the CLI names a file's scene: by its stem.
+                    scene.name = name
+                        .rsplit_once('.')
+                        .map_or(name.as_str(), |(s, _)| s)
+                        .to_string();
+                    self.orbit = OrbitCamera::from_camera(&scene.camera, &scene.bounds);
+                    self.scene = scene;
+                    loaded.push(name.clone());
+                }
+                Err(e) => return self.fail(format!("{e:#}")),
+            }
+        }
+        if let Some((name, bytes)) = environment_file {
+            let extension = name.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase());
+            match EnvironmentMap::from_bytes(name.clone(), bytes, extension.as_deref(), 1.0, 0.0) {
+                Ok(map) => {
+                    log::info!("{name}: {}×{} environment map", map.width, map.height);
+                    self.scene.environment = Some(Arc::new(map));
+                    loaded.push(name.clone());
+                }
+                Err(e) => return self.fail(format!("{e:#}")),
+            }
+        }
+        self.stop_at = self.options.spp;
+        self.rebuild();
+        let names = loaded.join(" and ");
+        browser::set_title(&format!("bidir: loaded {names}"));
+        self.notice = Some(format!("loaded {names}"));
     }
 
     fn done(&self) -> bool {

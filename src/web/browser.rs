@@ -108,7 +108,8 @@ pub fn download(name: &str, mime: &str, bytes: &[u8]) -> Result<(), String> {
 pub type Inbox = Rc<RefCell<Vec<Result<(String, Vec<u8>), String>>>>;
 
 /// Opens the browser's file picker for scenes (a .glb, or a .gltf with its buffers and
-/// images); what is picked arrives in `inbox`, and `ctx` repaints then.
+/// images) and environment maps (.exr, .hdr); what is picked arrives in `inbox`, and `ctx`
+/// repaints then.
 pub fn pick_files(inbox: &Inbox, ctx: &egui::Context) -> Result<(), String> {
     let input = document()?
         .create_element("input")
@@ -117,7 +118,7 @@ pub fn pick_files(inbox: &Inbox, ctx: &egui::Context) -> Result<(), String> {
         .map_err(|_| "no input element".to_string())?;
     input.set_type("file");
     input.set_multiple(true);
-    input.set_accept(".glb,.gltf,.bin,.png,.jpg,.jpeg");
+    input.set_accept(".glb,.gltf,.bin,.png,.jpg,.jpeg,.exr,.hdr");
     let (inbox, ctx, picked) = (inbox.clone(), ctx.clone(), input.clone());
     let on_change = Closure::once(move || {
         let Some(files) = picked.files() else {

@@ -372,3 +372,47 @@ fn a_scene_dropped_on_the_page_loads_and_renders() {
         page.log
     );
 }
+
+/// An environment map dropped on the page lights the scene as `--environment` does: the
+/// page's image has the mean of the native render with the map, at the same seed, and not
+/// the mean without it.
+#[test]
+fn an_environment_map_dropped_on_the_page_lights_the_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = root().join("assets/environments/studio.exr");
+    let page = drive(
+        "?spp=4&width=32&height=32&algo=pt&seed=2",
+        &[map.as_path()],
+        dir.path(),
+    );
+    assert_eq!(page.title, "bidir: done 4 spp", "{}", page.log);
+    let native = |with_map: bool, out: &str| {
+        let mut args = vec![
+            "render", "--algo", "pt", "--width", "32", "--height", "32", "--spp", "4", "--seed",
+            "2", "--quiet", "-o", out,
+        ];
+        let map = map.to_string_lossy().into_owned();
+        if with_map {
+            args.extend(["--environment", map.as_str()]);
+        }
+        let o = bidir(&args, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let image = bidir::image::read_exr(&dir.path().join(out)).unwrap();
+        channel_means(&image.pixels.iter().flatten().copied().collect::<Vec<f32>>())
+    };
+    let (with, without) = (native(true, "with.exr"), native(false, "without.exr"));
+    let p = channel_means(&page.image);
+    eprintln!("page {p:?}, native with the map {with:?}, without {without:?}");
+    for c in 0..3 {
+        assert!(
+            (p[c] / with[c] - 1.0).abs() < 0.01,
+            "channel {c}: the page's mean {} against {} natively with the map",
+            p[c],
+            with[c]
+        );
+    }
+    assert!(
+        (0..3).any(|c| (with[c] / without[c] - 1.0).abs() > 0.05),
+        "the map barely changes the image ({with:?} against {without:?}): the test shows nothing"
+    );
+}

@@ -20,15 +20,7 @@ pub fn read_buffer_range(
     offset: u64,
     size: u64,
 ) -> Result<Vec<u8>> {
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
-    queue.submit([encoder.finish()]);
+    let staging = copy_to_staging(device, queue, buffer, offset, size);
     let slice = staging.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -43,6 +35,26 @@ pub fn read_buffer_range(
     let data = slice.get_mapped_range()?.to_vec();
     staging.unmap();
     Ok(data)
+}
+
+/// Submits a copy of `size` bytes of `buffer` from `offset` into a new mappable buffer.
+fn copy_to_staging(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    size: u64,
+) -> wgpu::Buffer {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
+    queue.submit([encoder.finish()]);
+    staging
 }
 
 /// A copy of a buffer on its way back to the CPU, for a front end that must not wait (the
@@ -68,15 +80,7 @@ impl PendingReadback {
         size: u64,
     ) -> PendingReadback {
         use std::sync::atomic::{AtomicU8, Ordering};
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback without waiting"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut encoder = device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
-        queue.submit([encoder.finish()]);
+        let staging = copy_to_staging(device, queue, buffer, offset, size);
         let state = std::sync::Arc::new(AtomicU8::new(READBACK_PENDING));
         let done = state.clone();
         staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {

@@ -53,6 +53,18 @@ impl Renderer {
         Ok(())
     }
 
+    /// Copies the counters into the staging buffer and clears them.
+    fn encode_counter_copy(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_buffer_to_buffer(
+            &self.counters,
+            0,
+            &self.counters_staging,
+            0,
+            COUNTER_SLOTS * 4,
+        );
+        encoder.clear_buffer(&self.counters, 0, None);
+    }
+
     /// Adds one readback of the counter slots to the totals.
     fn add_counts(&mut self, c: &[u32]) {
         let totals = &mut self.counter_totals;
@@ -89,14 +101,7 @@ impl Renderer {
         }
         let copy = self.counters_mapping.is_none();
         if copy {
-            encoder.copy_buffer_to_buffer(
-                &self.counters,
-                0,
-                &self.counters_staging,
-                0,
-                COUNTER_SLOTS * 4,
-            );
-            encoder.clear_buffer(&self.counters, 0, None);
+            self.encode_counter_copy(&mut encoder);
         }
         self.queue.submit([encoder.finish()]);
         if copy {
@@ -119,14 +124,7 @@ impl Renderer {
         if let Some(timer) = &self.timer {
             timer.resolve(&mut encoder);
         }
-        encoder.copy_buffer_to_buffer(
-            &self.counters,
-            0,
-            &self.counters_staging,
-            0,
-            COUNTER_SLOTS * 4,
-        );
-        encoder.clear_buffer(&self.counters, 0, None);
+        self.encode_counter_copy(&mut encoder);
         self.queue.submit([encoder.finish()]);
         self.wait_for_gpu()?;
         if let Some(timer) = &mut self.timer {

@@ -173,7 +173,7 @@ pub(super) fn base64_decode(s: &str) -> Res<Vec<u8>> {
 }
 
 /// Decodes `%XX` escapes (invalid escapes are kept as they are).
-pub(super) fn percent_decode(s: &str) -> String {
+pub fn percent_decode(s: &str) -> String {
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;

@@ -12,6 +12,9 @@ pub mod environment_distribution;
 pub mod features;
 pub mod fuzz_oracle;
 mod gltf_data;
+/// A URI's `%XX` escapes decoded, as glTF's loader reads them (the web page matches dropped
+/// files' names with it).
+pub use gltf_data::percent_decode;
 pub mod gltf_import;
 mod gltf_uris;
 pub mod light_alias;

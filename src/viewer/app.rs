@@ -271,24 +271,11 @@ impl ViewerApp {
         let device = &self.render_state.device;
         let size = layout.size();
         if self.target.as_ref().map(|t| t.size) != Some(size) {
-            let target = DisplayTarget::new(device, size);
-            let mut egui_renderer = self.render_state.renderer.write();
-            match self.texture {
-                Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
-                    device,
-                    &target.egui_view,
-                    wgpu::FilterMode::Nearest,
-                    id,
-                ),
-                None => {
-                    self.texture = Some(egui_renderer.register_native_texture(
-                        device,
-                        &target.egui_view,
-                        wgpu::FilterMode::Nearest,
-                    ))
-                }
-            }
-            self.target = Some(target);
+            self.target = Some(DisplayTarget::registered(
+                &self.render_state,
+                size,
+                &mut self.texture,
+            ));
         }
         let target = self.target.as_ref().expect("created above");
         self.display.run(

@@ -193,6 +193,34 @@ pub struct DisplayTarget {
 }
 
 impl DisplayTarget {
+    /// A target of `size` that egui draws as `texture` (registered with egui's renderer the
+    /// first time, pointed at the new target after).
+    pub fn registered(
+        render_state: &egui_wgpu::RenderState,
+        size: (u32, u32),
+        texture: &mut Option<egui::TextureId>,
+    ) -> DisplayTarget {
+        let device = &render_state.device;
+        let target = DisplayTarget::new(device, size);
+        let mut egui_renderer = render_state.renderer.write();
+        match *texture {
+            Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
+                device,
+                &target.egui_view,
+                wgpu::FilterMode::Nearest,
+                id,
+            ),
+            None => {
+                *texture = Some(egui_renderer.register_native_texture(
+                    device,
+                    &target.egui_view,
+                    wgpu::FilterMode::Nearest,
+                ))
+            }
+        }
+        target
+    }
+
     pub fn new(device: &wgpu::Device, size: (u32, u32)) -> DisplayTarget {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("viewer display"),

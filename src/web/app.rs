@@ -210,7 +210,7 @@ impl WebApp {
             let resolve = |uri: &str| {
                 let uri = uri.rsplit('/').next().unwrap_or(uri);
                 read.iter()
-                    .find(|(n, _)| n == uri || percent_decoded(uri) == *n)
+                    .find(|(n, _)| n == uri || crate::scene::percent_decode(uri) == *n)
                     .map(|(_, b)| b.clone())
             };
             match load_gltf_from_memory(name, bytes, &resolve, &LoadOptions::default()) {
@@ -436,24 +436,11 @@ impl WebApp {
         let device = &self.render_state.device;
         let size = layout.size();
         if self.target.as_ref().map(|t| t.size) != Some(size) {
-            let target = DisplayTarget::new(device, size);
-            let mut egui_renderer = self.render_state.renderer.write();
-            match self.texture {
-                Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
-                    device,
-                    &target.egui_view,
-                    wgpu::FilterMode::Nearest,
-                    id,
-                ),
-                None => {
-                    self.texture = Some(egui_renderer.register_native_texture(
-                        device,
-                        &target.egui_view,
-                        wgpu::FilterMode::Nearest,
-                    ))
-                }
-            }
-            self.target = Some(target);
+            self.target = Some(DisplayTarget::registered(
+                &self.render_state,
+                size,
+                &mut self.texture,
+            ));
         }
         let target = self.target.as_ref().expect("created above");
         self.display.run(
@@ -621,27 +608,6 @@ impl WebApp {
             }
         }
     }
-}
-
-/// `%20` and the like in a URI, as the file's own name has them decoded.
-fn percent_decoded(uri: &str) -> String {
-    let b = uri.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
-        {
-            out.push((h * 16 + l) as u8);
-            i += 3;
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
 }
 
 impl eframe::App for WebApp {

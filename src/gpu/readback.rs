@@ -57,18 +57,55 @@ fn copy_to_staging(
     staging
 }
 
-/// A copy of a buffer on its way back to the CPU, for a front end that must not wait (the
-/// web page: a browser completes the mapping between frames; natively, `device.poll` does).
-/// [`PendingReadback::start`] copies and asks for the mapping; [`PendingReadback::take`]
-/// hands the bytes over once the mapping is complete.
-pub struct PendingReadback {
-    staging: wgpu::Buffer,
+/// A read mapping of a whole buffer, asked for and not waited on: in a browser the mapping
+/// completes between frames, natively at `device.poll`. Used by [`PendingReadback`] and by
+/// the renderer's counters in a browser (render/counters.rs).
+pub struct MapRequest {
     state: std::sync::Arc<std::sync::atomic::AtomicU8>,
 }
 
-const READBACK_PENDING: u8 = 0;
-const READBACK_MAPPED: u8 = 1;
-const READBACK_FAILED: u8 = 2;
+const MAP_PENDING: u8 = 0;
+const MAP_DONE: u8 = 1;
+const MAP_FAILED: u8 = 2;
+
+impl MapRequest {
+    /// Asks for `buffer` (MAP_READ) to be mapped once the work submitted so far is done.
+    pub fn new(buffer: &wgpu::Buffer) -> MapRequest {
+        let state = std::sync::Arc::new(std::sync::atomic::AtomicU8::new(MAP_PENDING));
+        let done = state.clone();
+        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let s = if r.is_ok() { MAP_DONE } else { MAP_FAILED };
+            done.store(s, std::sync::atomic::Ordering::Release);
+        });
+        MapRequest { state }
+    }
+
+    /// `buffer`'s bytes once the mapping is complete (and the buffer unmapped again); None
+    /// while it is not.
+    pub fn take(&self, buffer: &wgpu::Buffer) -> Option<Result<Vec<u8>>> {
+        match self.state.load(std::sync::atomic::Ordering::Acquire) {
+            MAP_PENDING => None,
+            MAP_DONE => {
+                let bytes = buffer
+                    .slice(..)
+                    .get_mapped_range()
+                    .map(|d| d.to_vec())
+                    .context("reading a mapped buffer");
+                buffer.unmap();
+                Some(bytes)
+            }
+            _ => Some(Err(anyhow::anyhow!("mapping a readback buffer failed"))),
+        }
+    }
+}
+
+/// A copy of a buffer on its way back to the CPU, for a front end that must not wait (the
+/// web page). [`PendingReadback::start`] copies and asks for the mapping;
+/// [`PendingReadback::take`] hands the bytes over once the mapping is complete.
+pub struct PendingReadback {
+    staging: wgpu::Buffer,
+    request: MapRequest,
+}
 
 impl PendingReadback {
     /// Copies `size` bytes of `buffer` from byte `offset` (both multiples of 4) and submits.
@@ -79,36 +116,13 @@ impl PendingReadback {
         offset: u64,
         size: u64,
     ) -> PendingReadback {
-        use std::sync::atomic::{AtomicU8, Ordering};
         let staging = copy_to_staging(device, queue, buffer, offset, size);
-        let state = std::sync::Arc::new(AtomicU8::new(READBACK_PENDING));
-        let done = state.clone();
-        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-            let s = if r.is_ok() {
-                READBACK_MAPPED
-            } else {
-                READBACK_FAILED
-            };
-            done.store(s, Ordering::Release);
-        });
-        PendingReadback { staging, state }
+        let request = MapRequest::new(&staging);
+        PendingReadback { staging, request }
     }
 
     /// The bytes, once the mapping is complete; None while it is not.
     pub fn take(&self) -> Option<Result<Vec<u8>>> {
-        match self.state.load(std::sync::atomic::Ordering::Acquire) {
-            READBACK_PENDING => None,
-            READBACK_MAPPED => {
-                let bytes = self
-                    .staging
-                    .slice(..)
-                    .get_mapped_range()
-                    .map(|d| d.to_vec())
-                    .context("reading a mapped buffer");
-                self.staging.unmap();
-                Some(bytes)
-            }
-            _ => Some(Err(anyhow::anyhow!("mapping a readback buffer failed"))),
-        }
+        self.request.take(&self.staging)
     }
 }

@@ -82,21 +82,16 @@ impl Renderer {
     /// a wait.
     #[cfg(target_arch = "wasm32")]
     pub(super) fn finish_submission(&mut self, mut encoder: wgpu::CommandEncoder) -> Result<()> {
-        use std::sync::atomic::{AtomicU8, Ordering};
-        const PENDING: u8 = 0;
-        const MAPPED: u8 = 1;
-        if let Some(state) = &self.counters_mapping {
-            match state.load(Ordering::Acquire) {
-                PENDING => {}
-                MAPPED => {
-                    let counts: Vec<u32> =
-                        bytemuck::cast_slice(&self.counters_staging.slice(..).get_mapped_range()?)
-                            .to_vec();
-                    self.counters_staging.unmap();
-                    self.add_counts(&counts);
+        use crate::gpu::readback::MapRequest;
+        if let Some(request) = &self.counters_mapping {
+            match request.take(&self.counters_staging) {
+                None => {}
+                Some(Ok(bytes)) => {
+                    // A Vec<u8> need not be aligned for u32s: copy, not cast.
+                    self.add_counts(&bytemuck::pod_collect_to_vec::<u8, u32>(&bytes));
                     self.counters_mapping = None;
                 }
-                _ => anyhow::bail!("reading the GPU counters back failed"),
+                Some(Err(e)) => return Err(e.context("reading the GPU counters back")),
             }
         }
         let copy = self.counters_mapping.is_none();
@@ -105,14 +100,7 @@ impl Renderer {
         }
         self.queue.submit([encoder.finish()]);
         if copy {
-            let state = std::sync::Arc::new(AtomicU8::new(PENDING));
-            let done = state.clone();
-            self.counters_staging
-                .slice(..)
-                .map_async(wgpu::MapMode::Read, move |r| {
-                    done.store(if r.is_ok() { MAPPED } else { 2 }, Ordering::Release);
-                });
-            self.counters_mapping = Some(state);
+            self.counters_mapping = Some(MapRequest::new(&self.counters_staging));
         }
         self.health.check()
     }

@@ -124,7 +124,7 @@ pub struct Renderer {
     pub(super) counter_totals: Counters,
     /// In a browser: the state of the counters' mapping in flight (render/counters.rs).
     #[cfg(target_arch = "wasm32")]
-    pub(super) counters_mapping: Option<std::sync::Arc<std::sync::atomic::AtomicU8>>,
+    pub(super) counters_mapping: Option<crate::gpu::readback::MapRequest>,
     /// Each wave's pixels and light subpaths.
     pub(super) waves: Vec<Wave>,
     /// How far the iteration being rendered in chunks has got (`step`), if one is.

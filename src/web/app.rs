@@ -348,7 +348,8 @@ impl WebApp {
             Ok(b) => b,
             Err(e) => return self.fail(format!("reading the image back failed: {e:#}")),
         };
-        let rgba: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+        // A Vec<u8> need not be aligned for f32s: copy, not cast.
+        let rgba: &[[f32; 4]] = &bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes);
         let (w, h) = (self.settings.width, self.settings.height);
         let spp = self.renderer.as_ref().map_or(0, Renderer::samples);
         match purpose {

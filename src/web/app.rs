@@ -252,8 +252,9 @@ impl WebApp {
     }
 
     /// The render loop's share of a frame: collects the chunk that came back, submits the
-    /// next one, and starts the automation readback when the address's spp are done.
-    fn render(&mut self) {
+    /// next one, and starts the automation readback when the address's spp are done. The
+    /// chunk's completion asks `ctx` for the next frame.
+    fn render(&mut self, ctx: &egui::Context) {
         if let Some(c) = &self.chunk {
             if !c.done.load(Ordering::Acquire) {
                 return;
@@ -297,9 +298,11 @@ impl WebApp {
             Ok(_) => {
                 let done = Arc::new(AtomicBool::new(false));
                 let flag = done.clone();
-                self.gpu
-                    .queue
-                    .on_submitted_work_done(move || flag.store(true, Ordering::Release));
+                let ctx = ctx.clone();
+                self.gpu.queue.on_submitted_work_done(move || {
+                    flag.store(true, Ordering::Release);
+                    ctx.request_repaint();
+                });
                 self.chunk = Some(ChunkInFlight { submitted, done });
             }
             Err(e) => self.fail(format!("rendering failed: {e:#}")),
@@ -619,7 +622,7 @@ impl eframe::App for WebApp {
             browser::read_dropped(dropped, &self.inbox, ui.ctx());
         }
         self.take_files();
-        self.render();
+        self.render(ui.ctx());
         self.finish_readback();
         self.refresh_display();
         egui::Panel::right("controls")
@@ -629,7 +632,18 @@ impl eframe::App for WebApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
             });
         egui::CentralPanel::default().show(ui, |ui| self.image(ui));
-        if self.chunk.is_some() || self.readback.is_some() || (!self.paused && !self.done()) {
+        // No frame is drawn while a chunk is on the GPU: its completion asks for the next
+        // one (see `render`). Drawing frames meanwhile queues presents behind the chunk, and
+        // headless Chromium, which does not wait for a frame to be shown before the next,
+        // then spends its time on them: a 32² image took 68 s there instead of 7 s. The
+        // timed repaint is a fallback should a completion's request be missed.
+        if self.chunk.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(1000));
+        } else if self.readback.is_some() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(20));
+        } else if !self.paused && !self.done() {
             ui.ctx().request_repaint();
         }
     }

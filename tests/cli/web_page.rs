@@ -1,8 +1,8 @@
 //! The web page in a real browser: `web/build.sh` builds it, a server on 127.0.0.1 serves
-//! `web/dist/`, Chromium opens it on its WebGPU (SwiftShader) on a virtual display (Xvfb),
+//! `web/dist/`, headless Chromium opens it on its WebGPU (SwiftShader),
 //! driven by `web/test/drive_page.mjs` (puppeteer-core). The page's image is compared with the native
 //! renderer's at the same seed and spp, and with the Mitsuba reference; a scene dropped on
-//! the page loads and renders. Chromium, Xvfb, Node.js and npm must be installed (`.ci/run`
+//! the page loads and renders. Chromium, Node.js and npm must be installed (`.ci/run`
 //! installs them): without them these tests fail, they do not skip.
 
 use super::{bidir, stderr};
@@ -111,10 +111,10 @@ struct PageResult {
 
 fn drive(query: &str, drops: &[&Path], dir: &Path) -> PageResult {
     let out = dir.join("page.json");
-    // Chromium on a virtual display: headless, Chromium 156 on SwiftShader stops completing
-    // GPU work after its first frames (web/test/drive_page.mjs).
-    let mut cmd = Command::new("xvfb-run");
-    cmd.args(["-a", "-s", "-screen 0 1280x800x24", "node"])
+    // Headless Chromium (the driver's default), with no display to fall back on.
+    let mut cmd = Command::new("node");
+    cmd.env_remove("DISPLAY")
+        .env_remove("BIDIR_HEADFUL")
         .arg(root().join("web/test/drive_page.mjs"))
         .arg(format!("{}{query}", page_address()))
         .arg(&out)
@@ -124,7 +124,7 @@ fn drive(query: &str, drops: &[&Path], dir: &Path) -> PageResult {
     }
     let o = cmd
         .output()
-        .expect("run xvfb-run and node (Xvfb and Node.js are needed for the browser tests)");
+        .expect("run node (Node.js is needed for the browser tests)");
     assert!(
         o.status.success(),
         "the page driver failed: {}",

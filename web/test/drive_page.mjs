@@ -1,9 +1,9 @@
 // Drives bidir's web page in Chromium (WebGPU on SwiftShader) for
 // tests/cli/web_page.rs, and for anyone measuring the page by hand.
 //
-//   xvfb-run -a node drive_page.mjs URL OUT.json [--drop FILE...] [--timeout SECONDS]
+//   node drive_page.mjs URL OUT.json [--drop FILE...] [--timeout SECONDS]
 //
-// (On a display Chromium runs in a window: see the launch options.)
+// Chromium runs headless; with BIDIR_HEADFUL=1 it opens a window on the display.
 // Opens URL and waits until the page's title says "bidir: done N spp" or "bidir: failed".
 // With --drop, it first waits for the page to finish its own render, then drops FILEs on the
 // canvas as a user would (a DataTransfer on a drop event), and waits for "bidir: loaded" and
@@ -33,19 +33,18 @@ if (!url || !out) {
 
 const browser = await puppeteer.launch({
   executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-  // On a display (xvfb-run gives one) Chromium runs with a window; headless, Chromium 156 on
-  // SwiftShader presents the first frames and then completes no more GPU work.
-  headless: !process.env.DISPLAY,
+  headless: process.env.BIDIR_HEADFUL !== "1",
   // WebGPU on SwiftShader. Headless Chromium 156 presents a WebGPU canvas only with ANGLE
   // and the compositor on SwiftShader's Vulkan: with its defaults the first present loses
   // the device ("Could not find SharedImageBackingFactory ... WebgpuSwapChainTexture").
+  // (--disable-vulkan-surface, tried too, presents as well, but a headless screenshot of
+  // the canvas is then white.)
   args: [
     "--enable-unsafe-webgpu",
     "--enable-features=Vulkan",
     "--use-vulkan=swiftshader",
     "--use-angle=vulkan",
     "--use-gl=angle",
-    "--disable-vulkan-surface",
     "--no-sandbox",
     "--disable-dev-shm-usage",
     ...(process.env.BIDIR_CHROMIUM_ARGS ?? "").split(" ").filter((a) => a),

@@ -2,22 +2,20 @@
 // once) and the per-wave parameters; group 1 is the per-iteration path state. The Rust side
 // that creates them is src/gpu/pipelines.rs.
 
-// A node of the 4-wide BVH (src/scene/bvh_wide.rs): its children's boxes per axis, and per
-// child an interior node index (count 0), a leaf's first triangle (count ≥ 1 triangles), or
-// nothing (count WIDE_EMPTY).
-struct WideNode {
-    lo_x: vec4<f32>,
-    lo_y: vec4<f32>,
-    lo_z: vec4<f32>,
-    hi_x: vec4<f32>,
-    hi_y: vec4<f32>,
-    hi_z: vec4<f32>,
-    child: vec4<u32>,
-    count: vec4<u32>,
+// A node of the 4-wide BVH, quantised (src/scene/bvh_quantized.rs): the grid its children's
+// boxes are stored on (origin in xyz as f32 bits, the steps' f32 exponents in bytes 0–2 of w),
+// per child what the traversal pushes (an interior node index, a leaf as LEAF_FLAG | first << 3
+// | (count − 1), or WIDE_EMPTY), and the boxes' bounds as bytes, child i in byte i: minima
+// x, y, z in q_lo.xyz and maxima in q_hi.xyz.
+struct QuantizedNode {
+    grid: vec4<u32>,
+    entry: vec4<u32>,
+    q_lo: vec4<u32>,
+    q_hi: vec4<u32>,
 }
 
 @group(0) @binding(0) var<uniform> params: FrameParams;
-@group(0) @binding(1) var<storage, read> bvh_nodes: array<WideNode>;
+@group(0) @binding(1) var<storage, read> bvh_nodes: array<QuantizedNode>;
 // Three vec4 per triangle in BVH order: v0 (w = bitcast material), v1 (w = bitcast light
 // index or INVALID), v2 (w = the ray-offset scales, offset_scale_decode in intersect.wgsl).
 @group(0) @binding(2) var<storage, read> tri_geometry: array<vec4<f32>>;

@@ -18,19 +18,29 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
     return 1.0 / select(d, select(-tiny, tiny, d >= vec3<f32>(0.0)), abs(d) < tiny);
 }
 
+// The four children's bounds on one axis from their bytes in `word`: origin + q · step, as
+// src/scene/bvh_quantized.rs decodes them (the product is exact, the sum rounds once).
+fn grid_bounds(word: u32, origin: f32, step: f32) -> vec4<f32> {
+    let q = (vec4<u32>(word) >> vec4<u32>(0u, 8u, 16u, 24u)) & vec4<u32>(0xffu);
+    return origin + vec4<f32>(q) * step;
+}
+
 // The slab test of all four children of n at once: each child's entry distance, or F32_MAX
 // where the ray misses its box within t_max (or the slot is empty). The exit distance is
-// widened by 1 + 2γ(3), so the test stays conservative in floating point (pbrt-v4 §6.8).
-fn intersect_children(n: WideNode, org: vec3<f32>, inv_dir: vec3<f32>, t_max: f32) -> vec4<f32> {
-    let tx0 = (n.lo_x - org.x) * inv_dir.x;
-    let tx1 = (n.hi_x - org.x) * inv_dir.x;
-    let ty0 = (n.lo_y - org.y) * inv_dir.y;
-    let ty1 = (n.hi_y - org.y) * inv_dir.y;
-    let tz0 = (n.lo_z - org.z) * inv_dir.z;
-    let tz1 = (n.hi_z - org.z) * inv_dir.z;
+// widened by 1 + 2γ(3), so the test stays conservative in floating point (pbrt-v4 §6.8); the
+// decoded boxes hold the exact ones (bvh_quantized.rs).
+fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_max: f32) -> vec4<f32> {
+    let origin = bitcast<vec3<f32>>(n.grid.xyz);
+    let step = bitcast<vec3<f32>>(((vec3<u32>(n.grid.w) >> vec3<u32>(0u, 8u, 16u)) & vec3<u32>(0xffu)) << vec3<u32>(23u));
+    let tx0 = (grid_bounds(n.q_lo.x, origin.x, step.x) - org.x) * inv_dir.x;
+    let tx1 = (grid_bounds(n.q_hi.x, origin.x, step.x) - org.x) * inv_dir.x;
+    let ty0 = (grid_bounds(n.q_lo.y, origin.y, step.y) - org.y) * inv_dir.y;
+    let ty1 = (grid_bounds(n.q_hi.y, origin.y, step.y) - org.y) * inv_dir.y;
+    let tz0 = (grid_bounds(n.q_lo.z, origin.z, step.z) - org.z) * inv_dir.z;
+    let tz1 = (grid_bounds(n.q_hi.z, origin.z, step.z) - org.z) * inv_dir.z;
     let enter = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec4<f32>(0.0)));
     let exit = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec4<f32>(t_max))) * 1.0000004;
-    let hit = (enter <= exit) & (n.count != vec4<u32>(WIDE_EMPTY));
+    let hit = (enter <= exit) & (n.entry != vec4<u32>(WIDE_EMPTY));
     return select(vec4<f32>(F32_MAX), enter, hit);
 }
 
@@ -52,7 +62,7 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
         while live && (entry & LEAF_FLAG) == 0u {
             let n = bvh_node(entry);
             let t = intersect_children(n, org, inv_dir, hit.t);
-            let e = select(n.child, vec4<u32>(LEAF_FLAG) | (n.child << vec4<u32>(3u)) | (n.count - 1u), n.count != vec4<u32>(0u));
+            let e = n.entry;
             var t0 = t.x;
             var t1 = t.y;
             var t2 = t.z;

@@ -68,16 +68,16 @@ impl SplitArray {
 
     fn element_type(self) -> &'static str {
         match self {
-            SplitArray::BvhNodes => "WideNode",
+            SplitArray::BvhNodes => "QuantizedNode",
             SplitArray::TriGeometry => "vec4<f32>",
             SplitArray::TriNormals | SplitArray::SurfaceData => "vec4<u32>",
         }
     }
 
-    /// Bytes per element (a WideNode is 128; the rest are vec4s).
+    /// Bytes per element (a QuantizedNode is 64; the rest are vec4s).
     pub fn element_bytes(self) -> u64 {
         match self {
-            SplitArray::BvhNodes => 128,
+            SplitArray::BvhNodes => 64,
             SplitArray::TriGeometry | SplitArray::TriNormals | SplitArray::SurfaceData => 16,
         }
     }
@@ -247,7 +247,7 @@ mod tests {
     fn element_sizes_are_the_uploaded_ones() {
         use std::mem::size_of;
         let sizes = [
-            size_of::<crate::scene::bvh_wide::WideNode>(),
+            size_of::<crate::scene::bvh_quantized::QuantizedNode>(),
             size_of::<[f32; 4]>(),
             size_of::<[u32; 4]>(),
             size_of::<[u32; 4]>(),
@@ -267,14 +267,14 @@ mod tests {
 
     #[test]
     fn big_arrays_are_cut_into_power_of_two_parts() {
-        // 1000 B limit: 7 nodes (→ 4 per part), 62 vec4s (→ 32).
-        let p = BindingParts::plan([9, 65, 32, 75], 1000, "limit", 10).unwrap();
+        // 1000 B limit: 15 nodes (→ 8 per part), 62 vec4s (→ 32).
+        let p = BindingParts::plan([18, 65, 32, 75], 1000, "limit", 10).unwrap();
         assert_eq!(
             (
                 p.parts(SplitArray::BvhNodes),
                 p.elements_per_part(SplitArray::BvhNodes)
             ),
-            (3, 4)
+            (3, 8)
         );
         assert_eq!(p.parts(SplitArray::TriGeometry), 3);
         assert_eq!(p.parts(SplitArray::TriNormals), 1);
@@ -293,7 +293,7 @@ mod tests {
         .collect();
         assert_eq!(b, (6..12).collect::<Vec<_>>());
         assert_eq!(p.binding(SplitArray::TriNormals, 0), 3);
-        let data = vec![0u8; 9 * 128];
+        let data = vec![0u8; 18 * 64];
         let parts = p.split(SplitArray::BvhNodes, &data);
         assert_eq!(
             parts.iter().map(|d| d.len()).collect::<Vec<_>>(),
@@ -303,7 +303,7 @@ mod tests {
 
     #[test]
     fn too_many_parts_is_a_clear_error() {
-        let e = BindingParts::plan([9, 65, 32, 75], 1000, "the binding cap", 5).unwrap_err();
+        let e = BindingParts::plan([18, 65, 32, 75], 1000, "the binding cap", 5).unwrap_err();
         for w in [
             "bvh_nodes",
             "3 parts",
@@ -317,7 +317,7 @@ mod tests {
 
     #[test]
     fn the_generated_wgsl_validates_and_picks_parts_by_the_high_bits() {
-        let p = BindingParts::plan([9, 65, 32, 75], 1000, "limit", 10).unwrap();
+        let p = BindingParts::plan([18, 65, 32, 75], 1000, "limit", 10).unwrap();
         let src = format!(
             "{}\n{}\n{}",
             crate::gpu::shaders::modules::COMMON,
@@ -326,7 +326,7 @@ mod tests {
         );
         crate::gpu::shaders::validated_module(&src, Default::default());
         let w = p.wgsl();
-        assert!(w.contains("let part = i >> 2u;"), "{w}");
+        assert!(w.contains("let part = i >> 3u;"), "{w}");
         assert!(w.contains("return bvh_nodes_2[j];"), "{w}");
         assert!(
             w.contains("@group(0) @binding(11) var<storage, read> surface_data_2"),

@@ -81,8 +81,8 @@ pub struct PathVertex {
     pub normals: [u32; 4],
 }
 
-/// `WideNode` in bindings.wgsl is `crate::scene::bvh_wide::WideNode`.
-pub use crate::scene::bvh_wide::WideNode;
+/// `QuantizedNode` in bindings.wgsl is `crate::scene::bvh_quantized::QuantizedNode`.
+pub use crate::scene::bvh_quantized::QuantizedNode;
 
 /// Member names and byte offsets of a WGSL struct, plus its size, as naga lays it out.
 #[derive(Debug, PartialEq)]
@@ -231,19 +231,15 @@ mod tests {
             size_of::<PathVertex>(),
         );
         check(
-            "WideNode",
+            "QuantizedNode",
             &src,
             &[
-                ("lo_x", offset_of!(WideNode, lo)),
-                ("lo_y", offset_of!(WideNode, lo) + 16),
-                ("lo_z", offset_of!(WideNode, lo) + 32),
-                ("hi_x", offset_of!(WideNode, hi)),
-                ("hi_y", offset_of!(WideNode, hi) + 16),
-                ("hi_z", offset_of!(WideNode, hi) + 32),
-                ("child", offset_of!(WideNode, child)),
-                ("count", offset_of!(WideNode, count)),
+                ("grid", offset_of!(QuantizedNode, grid)),
+                ("entry", offset_of!(QuantizedNode, entry)),
+                ("q_lo", offset_of!(QuantizedNode, q)),
+                ("q_hi", offset_of!(QuantizedNode, q) + 16),
             ],
-            size_of::<WideNode>(),
+            size_of::<QuantizedNode>(),
         );
     }
 

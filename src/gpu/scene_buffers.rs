@@ -11,7 +11,8 @@ use super::pass_bindings::busiest_pass_storage_buffers;
 use super::scene_tables;
 use super::texture_buffers;
 use crate::scene::bvh::Bvh;
-use crate::scene::bvh_wide::{WideBvh, WideNode};
+use crate::scene::bvh_quantized::{self, QuantizedNode};
+use crate::scene::bvh_wide::WideBvh;
 use crate::scene::light_alias::AliasEntry;
 use crate::scene::lights::{LightKind, LightSet, scene_sphere};
 use crate::scene::limits::{SizeLimits, SizeNeed, check_scene_size};
@@ -190,7 +191,7 @@ impl SceneBuffers {
             SizeNeed::new(
                 "bvh_nodes",
                 bvh.nodes.len() as u64,
-                size(size_of::<WideNode>()),
+                size(size_of::<QuantizedNode>()),
             ),
             SizeNeed::new("tri_geometry", n, size(3 * size_of::<[f32; 4]>())),
             SizeNeed::new("tri_normals", n, size(size_of::<[u32; 4]>())),
@@ -323,7 +324,10 @@ impl SceneBuffers {
         };
         let (surface, attributes_base) = texture_buffers::surface_data(scene, &bvh.triangle_order);
         let split = [
-            make_parts(SplitArray::BvhNodes, bytemuck::cast_slice(&wide.nodes))?,
+            make_parts(
+                SplitArray::BvhNodes,
+                bytemuck::cast_slice(&bvh_quantized::quantise(&wide.nodes)),
+            )?,
             make_parts(SplitArray::TriGeometry, bytemuck::cast_slice(&geometry))?,
             make_parts(SplitArray::TriNormals, bytemuck::cast_slice(&normals))?,
             make_parts(SplitArray::SurfaceData, bytemuck::cast_slice(&surface))?,

@@ -5,9 +5,10 @@
 //!
 //! # Layout
 //!
-//! [`WideBvh::nodes`] is a flat array of 128-byte [`WideNode`]s, the root at index 0. The
-//! boxes are stored per axis across the four children (`lo[axis][child]`), so the slab test
-//! is a handful of `vec4` operations in `shaders/scene.wgsl`. A child is
+//! [`WideBvh::nodes`] is a flat array of 128-byte [`WideNode`]s, the root at index 0, with
+//! exact boxes; the GPU reads them quantised to 64 bytes (`bvh_quantized.rs`), index for
+//! index. The boxes are stored per axis across the four children (`lo[axis][child]`), so the
+//! slab test is a handful of `vec4` operations in `shaders/scene.wgsl`. A child is
 //! - an interior node: `count == 0`, `child` = its index in `nodes`;
 //! - a leaf: `count` ≥ 1 triangles from `child`, in the binary BVH's triangle order (the
 //!   order the triangle buffers are uploaded in);
@@ -43,7 +44,7 @@ pub const MAX_LEAF_TRIANGLES: u32 = 8;
 /// Leaf triangle indices must stay below this (28 bits of a stack entry).
 pub const MAX_TRIANGLES: u32 = 1 << 28;
 
-/// One node of the wide BVH (128 bytes, the layout of `WideNode` in bindings.wgsl).
+/// One node of the wide BVH, exact (128 bytes; the GPU's encoding is `QuantizedNode`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable, PartialEq)]
 pub struct WideNode {

@@ -1,12 +1,14 @@
 //! The wide BVH against the binary one it is collapsed from: the same leaves, boxes that hold
 //! their subtrees, the stack bound on trees that push it, and a CPU traversal that follows
-//! scene.wgsl's (stack entries, leaf packing, nearest-first order) against brute force.
+//! scene.wgsl's (the quantised boxes as the GPU decodes them, stack entries, leaf packing,
+//! nearest-first order) against brute force.
 
 use glam::{DVec3, Vec3};
 
 use super::*;
 use crate::scene::bvh::intersect_brute_force;
 use crate::scene::bvh::intersect_triangle_watertight;
+use crate::scene::bvh_quantized::{QuantizedNode, quantise};
 
 struct Rng(u64);
 
@@ -127,10 +129,11 @@ fn collect_triangles(wide: &WideBvh, child: u32, count: u32, out: &mut Vec<u32>)
     }
 }
 
-/// scene.wgsl's traversal in f64: returns (original triangle, t) and the most stack entries held.
+/// scene.wgsl's traversal in f64 over the GPU's nodes: returns (original triangle, t) and the
+/// most stack entries held.
 fn traverse(
     bvh: &Bvh,
-    wide: &WideBvh,
+    nodes: &[QuantizedNode],
     tris: &[[Vec3; 3]],
     o: DVec3,
     d: DVec3,
@@ -153,28 +156,23 @@ fn traverse(
                 }
             }
         } else {
-            let n = &wide.nodes[entry as usize];
+            let n = &nodes[entry as usize];
             let t_max = best.map_or(f64::INFINITY, |b| b.1);
             let mut hits: Vec<(f64, u32)> = Vec::new();
             for s in 0..WIDTH {
-                if n.count[s] == EMPTY {
+                let Some((lo, hi)) = n.child_box(s) else {
                     continue;
-                }
+                };
                 let (mut enter, mut exit) = (0.0f64, t_max);
                 for axis in 0..3 {
                     let inv = 1.0 / d[axis];
-                    let t0 = (f64::from(n.lo[axis][s]) - o[axis]) * inv;
-                    let t1 = (f64::from(n.hi[axis][s]) - o[axis]) * inv;
+                    let t0 = (f64::from(lo[axis]) - o[axis]) * inv;
+                    let t1 = (f64::from(hi[axis]) - o[axis]) * inv;
                     enter = enter.max(t0.min(t1));
                     exit = exit.min(t0.max(t1));
                 }
                 if enter <= exit * (1.0 + 1e-9) {
-                    let e = if n.count[s] == 0 {
-                        n.child[s]
-                    } else {
-                        LEAF_FLAG | (n.child[s] << 3) | (n.count[s] - 1)
-                    };
-                    hits.push((enter, e));
+                    hits.push((enter, n.entry[s]));
                 }
             }
             hits.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -194,6 +192,7 @@ fn traverse(
 }
 
 fn check_traversal(bvh: &Bvh, wide: &WideBvh, tris: &[[Vec3; 3]], rng: &mut Rng, rays: usize) {
+    let nodes = quantise(&wide.nodes);
     let mut hits = 0;
     for _ in 0..rays {
         // Aimed near a random triangle, so most rays hit something.
@@ -207,7 +206,7 @@ fn check_traversal(bvh: &Bvh, wide: &WideBvh, tris: &[[Vec3; 3]], rng: &mut Rng,
         };
         let [a, b, c] = t.map(|p| p.as_dvec3());
         let d = (a + u * (b - a) + v * (c - a) - o).normalize();
-        let (got, most) = traverse(bvh, wide, tris, o, d);
+        let (got, most) = traverse(bvh, &nodes, tris, o, d);
         assert!(most < TRAVERSAL_STACK as usize && most <= wide.max_stack as usize);
         let reference = intersect_brute_force(tris, o, d, 0.0, f64::INFINITY).map(|h| (h.0, h.1));
         match (got, reference) {

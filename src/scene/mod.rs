@@ -6,6 +6,7 @@
 pub mod builtin;
 pub mod bvh;
 mod bvh_parallel;
+pub mod bvh_quantized;
 pub mod bvh_wide;
 pub mod environment;
 pub mod environment_distribution;

@@ -142,14 +142,18 @@ fn the_readback_without_waiting_returns_what_the_blocking_one_does() {
     let blocking = r.read_image().unwrap();
     let c = ctx();
     let pending = PendingReadback::start(&c.device, &c.queue, r.accumulation_buffer(), 0, 16 * 256);
-    let mut polls = 0;
+    // Bounded by time, not by polls: a busy machine can take longer than many quick polls.
+    let start = std::time::Instant::now();
     let bytes = loop {
         if let Some(b) = pending.take() {
             break b.unwrap();
         }
-        polls += 1;
-        assert!(polls < 10_000, "the mapping never completed");
+        assert!(
+            start.elapsed().as_secs() < 30,
+            "the mapping never completed"
+        );
         c.device.poll(wgpu::PollType::Poll).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1));
     };
     let read: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
     assert_eq!(read, &blocking[..]);

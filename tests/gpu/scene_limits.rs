@@ -73,7 +73,7 @@ fn a_scene_over_the_binding_limits_is_a_clear_error() {
     for w in [
         "cornell_spheres",
         "does not fit the GPU",
-        "bvh_nodes would need 5.2 MiB in 6 parts",
+        "bvh_nodes would need 2.6 MiB in 3 parts",
         "tri_geometry",
         "max_storage_buffer_binding_size of 1.0 MiB",
         "max_storage_buffers_per_shader_stage leaves 4",

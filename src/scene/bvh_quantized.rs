@@ -1,0 +1,164 @@
+//! The GPU's encoding of the wide BVH: each [`WideNode`] in 64 bytes rather than 128, its
+//! children's boxes quantised to 8 bits per coordinate on a grid spanned by the node's own
+//! box (Ylitie, Karras & Laine, "Efficient incoherent ray traversal on GPUs through
+//! compressed wide BVHs", HPG 2017, §3.1, here with four children and one byte per bound).
+//!
+//! Half the bytes per node is half the loads per node visit, and on SIMD backends such as
+//! lavapipe each load with a per-lane address is a gather: the traversal's most expensive
+//! operation. Decoding a box is a few `vec4` shifts and multiply-adds.
+//!
+//! # Layout (`QuantizedNode` in bindings.wgsl)
+//!
+//! - `grid`: the grid's origin (the node's box minimum) as f32 bits in x, y, z; in w, bytes
+//!   0–2 are the biased f32 exponents of the grid's step per axis (a power of two, so that a
+//!   step times a byte is exact).
+//! - `entry`: per child, what the traversal pushes: an interior node's index, a leaf as
+//!   `LEAF_FLAG | first << 3 | (count − 1)`, or [`EMPTY`].
+//! - `q_lo`, `q_hi`: the children's bounds in bytes, child i in byte i of each word: x, y,
+//!   z of the minima, then of the maxima (the fourth word of each is unused).
+//!
+//! A bound decodes as `origin + q · step` in f32: the product is exact and the sum rounds once,
+//! the same on the CPU and in WGSL (fused or not). The encoder picks each byte so that the
+//! decoded box holds the child's box exactly as decoded, so the traversal stays conservative:
+//! quantisation can only add node visits, never lose a hit.
+
+use super::bvh_wide::{EMPTY, LEAF_FLAG, WIDTH, WideNode};
+
+/// One node of the GPU's wide BVH (64 bytes, `QuantizedNode` in bindings.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable, PartialEq)]
+pub struct QuantizedNode {
+    /// Origin x, y, z (f32 bits); the step exponents in bytes 0–2 of the last word.
+    pub grid: [u32; 4],
+    /// Per child: node index, packed leaf, or [`EMPTY`].
+    pub entry: [u32; 4],
+    /// Bytes of the bounds (child i in byte i): minima x, y, z, 0, then maxima x, y, z, 0.
+    pub q: [u32; 8],
+}
+
+const _: () = assert!(std::mem::size_of::<QuantizedNode>() == 64);
+
+/// The smallest biased exponent of a step (2^−126, the smallest normal f32).
+const MIN_EXPONENT: u32 = 1;
+/// The largest biased exponent of a finite f32.
+const MAX_EXPONENT: u32 = 254;
+
+/// The step of biased exponent `e`: 2^(e − 127).
+fn step(e: u32) -> f32 {
+    f32::from_bits(e << 23)
+}
+
+/// A bound as the GPU decodes it: one rounding, since `q · step` is exact.
+pub fn decode(origin: f32, step: f32, q: u32) -> f32 {
+    origin + q as f32 * step
+}
+
+/// The smallest exponent whose grid of 255 steps from `lo` reaches `hi`.
+fn grid_exponent(lo: f32, hi: f32) -> u32 {
+    let extent = f64::from(hi) - f64::from(lo);
+    let mut e = if extent > 0.0 {
+        ((extent / 255.0).log2().ceil() as i64 + 127)
+            .clamp(i64::from(MIN_EXPONENT), i64::from(MAX_EXPONENT)) as u32
+    } else {
+        MIN_EXPONENT
+    };
+    // The estimate can be one off either way (the sum rounds); past the largest exponent
+    // the grid reaches infinity.
+    while e < MAX_EXPONENT && decode(lo, step(e), 255) < hi {
+        e += 1;
+    }
+    while e > MIN_EXPONENT && decode(lo, step(e - 1), 255) >= hi {
+        e -= 1;
+    }
+    e
+}
+
+/// The largest byte whose bound is at most `lo`.
+fn quantise_down(origin: f32, step: f32, lo: f32) -> u32 {
+    let estimate = ((f64::from(lo) - f64::from(origin)) / f64::from(step)).floor();
+    let mut q = estimate.clamp(0.0, 255.0) as u32;
+    while q > 0 && decode(origin, step, q) > lo {
+        q -= 1;
+    }
+    q
+}
+
+/// The smallest byte whose bound is at least `hi`.
+fn quantise_up(origin: f32, step: f32, hi: f32) -> u32 {
+    let estimate = ((f64::from(hi) - f64::from(origin)) / f64::from(step)).ceil();
+    let mut q = estimate.clamp(0.0, 255.0) as u32;
+    while q < 255 && decode(origin, step, q) < hi {
+        q += 1;
+    }
+    q
+}
+
+impl QuantizedNode {
+    /// Encodes `node`: the grid spans the union of its children's boxes.
+    pub fn from_wide(node: &WideNode) -> QuantizedNode {
+        let slots: Vec<usize> = (0..WIDTH).filter(|&s| node.count[s] != EMPTY).collect();
+        let mut grid = [0u32; 4];
+        let mut q = [0u32; 8];
+        for axis in 0..3 {
+            let lo = slots
+                .iter()
+                .map(|&s| node.lo[axis][s])
+                .fold(f32::INFINITY, f32::min);
+            let hi = slots
+                .iter()
+                .map(|&s| node.hi[axis][s])
+                .fold(f32::NEG_INFINITY, f32::max);
+            let (lo, hi) = if slots.is_empty() {
+                (0.0, 0.0)
+            } else {
+                (lo, hi)
+            };
+            let e = grid_exponent(lo, hi);
+            grid[axis] = lo.to_bits();
+            grid[3] |= e << (8 * axis);
+            for &s in &slots {
+                let qlo = quantise_down(lo, step(e), node.lo[axis][s]);
+                let qhi = quantise_up(lo, step(e), node.hi[axis][s]);
+                q[axis] |= qlo << (8 * s);
+                q[4 + axis] |= qhi << (8 * s);
+            }
+        }
+        let entry = std::array::from_fn(|s| match node.count[s] {
+            0 => node.child[s],
+            EMPTY => EMPTY,
+            n => LEAF_FLAG | (node.child[s] << 3) | (n - 1),
+        });
+        QuantizedNode { grid, entry, q }
+    }
+
+    /// The grid's origin and step on `axis`.
+    pub fn grid(&self, axis: usize) -> (f32, f32) {
+        let e = (self.grid[3] >> (8 * axis)) & 0xff;
+        (f32::from_bits(self.grid[axis]), step(e))
+    }
+
+    /// Child `slot`'s box (lo, hi) as the GPU decodes it; None for an empty slot.
+    pub fn child_box(&self, slot: usize) -> Option<([f32; 3], [f32; 3])> {
+        if self.entry[slot] == EMPTY {
+            return None;
+        }
+        let byte = |word: u32| (word >> (8 * slot)) & 0xff;
+        let mut lo = [0.0; 3];
+        let mut hi = [0.0; 3];
+        for axis in 0..3 {
+            let (origin, step) = self.grid(axis);
+            lo[axis] = decode(origin, step, byte(self.q[axis]));
+            hi[axis] = decode(origin, step, byte(self.q[4 + axis]));
+        }
+        Some((lo, hi))
+    }
+}
+
+/// The GPU's nodes for `nodes`, index for index.
+pub fn quantise(nodes: &[WideNode]) -> Vec<QuantizedNode> {
+    nodes.iter().map(QuantizedNode::from_wide).collect()
+}
+
+#[cfg(test)]
+#[path = "bvh_quantized_tests.rs"]
+mod tests;

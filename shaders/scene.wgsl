@@ -48,11 +48,16 @@ fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_ma
 // Wide-BVH traversal: one node fetch tests four boxes; closest-hit rays visit the nearest
 // child next and push the others far to near (a five-comparator sorting network, in selects:
 // dynamic indexing of a vector spills it on SIMD backends); any-hit rays skip the sort.
+// Closest-hit rays keep each pushed entry's entry distance beside it and skip, when popping,
+// those they would enter beyond their hit (with the slab test's widening): without this a
+// popped subtree costs a node fetch, or a leaf its triangles, for nothing. It doubled the
+// incoherent closest-hit rays/s of bench-rays (1.11 -> 2.26 M/s).
 fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     let sh = ray_shear(dir);
     let inv_dir = safe_inverse(dir);
     var hit = Hit(t_max_in, 0.0, 0.0, INVALID);
     var stack: array<u32, TRAVERSAL_STACK>;
+    var stack_t: array<f32, TRAVERSAL_STACK>;
     var sp = 0u;
     var entry = 0u;
     var live = true;
@@ -91,23 +96,37 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
             }
             if t3 < F32_MAX {
                 stack[sp] = e3;
+                if !any_hit {
+                    stack_t[sp] = t3;
+                }
                 sp += 1u;
             }
             if t2 < F32_MAX {
                 stack[sp] = e2;
+                if !any_hit {
+                    stack_t[sp] = t2;
+                }
                 sp += 1u;
             }
             if t1 < F32_MAX {
                 stack[sp] = e1;
+                if !any_hit {
+                    stack_t[sp] = t1;
+                }
                 sp += 1u;
             }
             if t0 < F32_MAX {
                 entry = e0;
-            } else if sp > 0u {
-                sp -= 1u;
-                entry = stack[sp];
             } else {
                 live = false;
+                while sp > 0u {
+                    sp -= 1u;
+                    if any_hit || stack_t[sp] <= hit.t * 1.0000004 {
+                        entry = stack[sp];
+                        live = true;
+                        break;
+                    }
+                }
             }
         }
         if !live {
@@ -127,11 +146,18 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
                 }
             }
         }
-        if sp == 0u {
+        live = false;
+        while sp > 0u {
+            sp -= 1u;
+            if any_hit || stack_t[sp] <= hit.t * 1.0000004 {
+                entry = stack[sp];
+                live = true;
+                break;
+            }
+        }
+        if !live {
             break;
         }
-        sp -= 1u;
-        entry = stack[sp];
     }
     return hit;
 }

@@ -139,7 +139,8 @@ fn traverse(
     d: DVec3,
 ) -> (Option<(u32, f64)>, usize) {
     let mut best: Option<(u32, f64)> = None;
-    let mut stack: Vec<u32> = Vec::new();
+    // (entry, the distance at which the ray enters its box)
+    let mut stack: Vec<(u32, f64)> = Vec::new();
     let mut most = 0;
     let mut entry = 0u32;
     loop {
@@ -177,14 +178,16 @@ fn traverse(
             }
             hits.sort_by(|a, b| a.0.total_cmp(&b.0));
             if let Some(&(_, nearest)) = hits.first() {
-                stack.extend(hits[1..].iter().rev().map(|h| h.1));
+                stack.extend(hits[1..].iter().rev().map(|h| (h.1, h.0)));
                 most = most.max(stack.len());
                 entry = nearest;
                 continue;
             }
         }
-        match stack.pop() {
-            Some(e) => entry = e,
+        // Entries the ray would enter beyond its hit are skipped, as scene.wgsl does.
+        let t_max = best.map_or(f64::INFINITY, |b| b.1);
+        match std::iter::from_fn(|| stack.pop()).find(|&(_, t)| t <= t_max * (1.0 + 1e-9)) {
+            Some((e, _)) => entry = e,
             None => break,
         }
     }

@@ -51,7 +51,9 @@ fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_ma
 // Closest-hit rays keep each pushed entry's entry distance beside it and skip, when popping,
 // those they would enter beyond their hit (with the slab test's widening): without this a
 // popped subtree costs a node fetch, or a leaf its triangles, for nothing. It doubled the
-// incoherent closest-hit rays/s of bench-rays (1.11 -> 2.26 M/s).
+// incoherent closest-hit rays/s of bench-rays (1.11 -> 2.26 M/s). The pushes and the two pops
+// are written out, not helpers taking the stack by pointer: those measured a third slower
+// on lavapipe.
 fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     let sh = ray_shear(dir);
     let inv_dir = safe_inverse(dir);

@@ -728,4 +728,4 @@ impl Builder<'_> {
 
 #[cfg(test)]
 #[path = "bvh_tests.rs"]
-mod tests;
+pub(crate) mod tests;

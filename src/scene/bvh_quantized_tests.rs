@@ -5,17 +5,7 @@
 use super::*;
 use crate::scene::bvh_wide::WideNode;
 
-struct Rng(u64);
-
-impl Rng {
-    fn f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
+use crate::scene::bvh::tests::Rng;
 
 /// A node of `k` children placed around `centre` with boxes up to `size`, some of them flat.
 fn node(rng: &mut Rng, k: usize, centre: f64, size: f64) -> WideNode {

@@ -4,8 +4,9 @@ use glam::{DQuat, DVec3, Vec3};
 
 use super::*;
 
-/// splitmix64: a small deterministic generator for the tests.
-struct Rng(u64);
+/// splitmix64: a small deterministic generator for the tests (the wide and quantised BVH
+/// tests use it too).
+pub(crate) struct Rng(pub(crate) u64);
 
 impl Rng {
     fn next_u64(&mut self) -> u64 {
@@ -17,7 +18,7 @@ impl Rng {
     }
 
     /// Uniform in [0, 1).
-    fn f64(&mut self) -> f64 {
+    pub(crate) fn f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
@@ -29,7 +30,7 @@ impl Rng {
         (self.next_u64() % n as u64) as usize
     }
 
-    fn in_cube(&mut self, half: f64) -> DVec3 {
+    pub(crate) fn in_cube(&mut self, half: f64) -> DVec3 {
         DVec3::new(
             self.range(-half, half),
             self.range(-half, half),

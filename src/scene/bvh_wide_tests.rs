@@ -10,21 +10,7 @@ use crate::scene::bvh::intersect_brute_force;
 use crate::scene::bvh::intersect_triangle_watertight;
 use crate::scene::bvh_quantized::{QuantizedNode, quantise};
 
-struct Rng(u64);
-
-impl Rng {
-    fn f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    fn in_cube(&mut self, half: f64) -> DVec3 {
-        DVec3::new(self.f64(), self.f64(), self.f64()) * (2.0 * half) - DVec3::splat(half)
-    }
-}
+use crate::scene::bvh::tests::Rng;
 
 fn soup(rng: &mut Rng, n: usize) -> Vec<[Vec3; 3]> {
     (0..n)

@@ -48,7 +48,8 @@ pub fn set_title(title: &str) {
     }
 }
 
-/// Shows `text` in the page's message element, over the canvas, and says it in the title.
+/// Shows `text` in the page's message element, over the canvas (again, if the page had hidden
+/// it), and says it in the title.
 pub fn show_failure(text: &str) {
     set_title("bidir: failed");
     if let Ok(d) = document()
@@ -56,6 +57,9 @@ pub fn show_failure(text: &str) {
     {
         e.set_text_content(Some(text));
         e.set_class_name("failure");
+        if let Some(e) = e.dyn_ref::<web_sys::HtmlElement>() {
+            let _ = e.style().remove_property("display");
+        }
     }
 }
 

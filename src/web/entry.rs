@@ -13,6 +13,13 @@ const CANVAS_ID: &str = "bidir_canvas";
 
 pub fn start() {
     eframe::WebLogger::init(log::LevelFilter::Info).ok();
+    // A panic stops the page (wasm32 aborts): say so in it rather than freeze. eframe's
+    // runner installs its own hook later (it logs the panic to the console) and calls this one.
+    std::panic::set_hook(Box::new(|info| {
+        browser::show_failure(&format!(
+            "bidir stopped on an internal error: {info}. The browser's console has the details."
+        ));
+    }));
     wasm_bindgen_futures::spawn_local(async {
         if let Err(e) = run().await {
             log::error!("{e}");

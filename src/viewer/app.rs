@@ -268,21 +268,15 @@ impl ViewerApp {
                 return;
             }
         };
-        let device = &self.render_state.device;
-        let size = layout.size();
-        if self.target.as_ref().map(|t| t.size) != Some(size) {
-            self.target = Some(DisplayTarget::registered(
-                &self.render_state,
-                size,
-                &mut self.texture,
-            ));
-        }
-        let target = self.target.as_ref().expect("created above");
-        self.display.run(
-            device,
-            &self.render_state.queue,
-            renderer.accumulation_buffer(),
-            renderer.strategy_means_buffer(),
+        let target = DisplayTarget::ensure(
+            &mut self.target,
+            &self.render_state,
+            layout.size(),
+            &mut self.texture,
+        );
+        self.display.show(
+            &self.render_state,
+            renderer,
             &layout,
             self.tonemapper,
             self.exposure,

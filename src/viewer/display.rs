@@ -221,6 +221,20 @@ impl DisplayTarget {
         target
     }
 
+    /// `target`, made again (see [`DisplayTarget::registered`]) when it is missing or of
+    /// another size than `size`.
+    pub fn ensure<'a>(
+        target: &'a mut Option<DisplayTarget>,
+        render_state: &egui_wgpu::RenderState,
+        size: (u32, u32),
+        texture: &mut Option<egui::TextureId>,
+    ) -> &'a DisplayTarget {
+        if target.as_ref().map(|t| t.size) != Some(size) {
+            *target = Some(DisplayTarget::registered(render_state, size, texture));
+        }
+        target.as_ref().expect("made above")
+    }
+
     pub fn new(device: &wgpu::Device, size: (u32, u32)) -> DisplayTarget {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("viewer display"),
@@ -341,6 +355,29 @@ impl DisplayPass {
             params,
             group: None,
         }
+    }
+
+    /// [`DisplayPass::run`] on `renderer`'s image and strategy means, on the front end's
+    /// device: what the viewer window and the web page show.
+    pub fn show(
+        &mut self,
+        render_state: &egui_wgpu::RenderState,
+        renderer: &Renderer,
+        layout: &Layout,
+        tonemapper: Tonemapper,
+        exposure_ev: f32,
+        target: &DisplayTarget,
+    ) {
+        self.run(
+            &render_state.device,
+            &render_state.queue,
+            renderer.accumulation_buffer(),
+            renderer.strategy_means_buffer(),
+            layout,
+            tonemapper,
+            exposure_ev,
+            target,
+        );
     }
 
     /// Writes `layout`'s view of `image` / `strategy_means` into `target` (whose size must

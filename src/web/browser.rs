@@ -108,7 +108,9 @@ pub fn download(name: &str, mime: &str, bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// Files the user picked or dropped, read into memory, waiting for the next frame.
+/// Files the user picked or dropped, read into memory, waiting for the next frame. A pick or
+/// a drop arrives whole (a .gltf needs its .bin in the same batch): the readers push their
+/// files together once all are read, never one by one between frames.
 pub type Inbox = Rc<RefCell<Vec<Result<(String, Vec<u8>), String>>>>;
 
 /// Opens the browser's file picker for scenes (a .glb, or a .gltf with its buffers and
@@ -130,6 +132,7 @@ pub fn pick_files(inbox: &Inbox, ctx: &egui::Context) -> Result<(), String> {
         };
         let files: Vec<web_sys::File> = (0..files.length()).filter_map(|i| files.get(i)).collect();
         wasm_bindgen_futures::spawn_local(async move {
+            let mut batch = Vec::new();
             for file in files {
                 let read = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
                     .await
@@ -137,8 +140,9 @@ pub fn pick_files(inbox: &Inbox, ctx: &egui::Context) -> Result<(), String> {
                     .map_err(|e| {
                         format!("{}: cannot read the file: {}", file.name(), js_error(&e))
                     });
-                inbox.borrow_mut().push(read);
+                batch.push(read);
             }
+            inbox.borrow_mut().extend(batch);
             ctx.request_repaint();
         });
     });
@@ -153,6 +157,7 @@ pub fn pick_files(inbox: &Inbox, ctx: &egui::Context) -> Result<(), String> {
 pub fn read_dropped(files: Vec<egui::DroppedFileHandle>, inbox: &Inbox, ctx: &egui::Context) {
     let (inbox, ctx) = (inbox.clone(), ctx.clone());
     wasm_bindgen_futures::spawn_local(async move {
+        let mut batch = Vec::new();
         for f in files {
             let name = f
                 .path()
@@ -163,8 +168,9 @@ pub fn read_dropped(files: Vec<egui::DroppedFileHandle>, inbox: &Inbox, ctx: &eg
                 .await
                 .map(|b| (name.clone(), b))
                 .map_err(|e| format!("{name}: cannot read the file: {e}"));
-            inbox.borrow_mut().push(read);
+            batch.push(read);
         }
+        inbox.borrow_mut().extend(batch);
         ctx.request_repaint();
     });
 }

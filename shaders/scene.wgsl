@@ -44,16 +44,21 @@ fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_ma
     return select(vec4<f32>(F32_MAX), enter, hit);
 }
 
-// Closest hit in (0, t_max), or tri = INVALID. With `any_hit` it returns the first hit found.
-// Wide-BVH traversal: one node fetch tests four boxes; closest-hit rays visit the nearest
-// child next and push the others far to near (a five-comparator sorting network, in selects:
-// dynamic indexing of a vector spills it on SIMD backends); any-hit rays skip the sort.
-// Closest-hit rays keep each pushed entry's entry distance beside it and skip, when popping,
-// those they would enter beyond their hit (with the slab test's widening): without this a
-// popped subtree costs a node fetch, or a leaf its triangles, for nothing. It doubled the
-// incoherent closest-hit rays/s of bench-rays (1.11 -> 2.26 M/s). The pushes and the two pops
-// are written out, not helpers taking the stack by pointer: those measured a third slower
-// on lavapipe.
+// Closest hit in (0, t_max), or tri = INVALID. With `any_hit` it returns the first hit found
+// (its t is then -1: only `tri` means anything). Wide-BVH traversal: one node fetch tests
+// four boxes; the ray visits the nearest child next and pushes the others far to near (a
+// five-comparator sorting network, in selects: dynamic indexing of a vector spills it on SIMD
+// backends). Each pushed entry keeps its entry distance beside it, and a pop skips those the
+// ray would enter beyond its hit (with the slab test's widening): without this a popped
+// subtree costs a node fetch, or a leaf its triangles, for nothing. It doubled the incoherent
+// closest-hit rays/s of bench-rays (1.11 -> 2.26 M/s).
+// An any-hit ray is the same traversal, ended at its first hit by emptying the stack (its t
+// is set to -1 as well, so nothing is entered after). The earlier any-hit traversal, unsorted,
+// without the distances and ended by a `return` from inside the loops, was half as fast on
+// lavapipe (bench-rays any hit, diffuse 1.7 -> 3.3 M/s, shadow 2.0 -> 4.4 M/s): near-first
+// order finds an occluder sooner, and the early return cost more than the sort.
+// The pushes and the two pops are written out, not helpers taking the stack by pointer: those
+// measured a third slower on lavapipe.
 fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     let sh = ray_shear(dir);
     let inv_dir = safe_inverse(dir);
@@ -78,7 +83,7 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
             var e1 = e.y;
             var e2 = e.z;
             var e3 = e.w;
-            if !any_hit {
+            {
                 // (0,1) (2,3) (0,2) (1,3) (1,2): ascending entry distance.
                 var c = t1 < t0;
                 let a0 = select(t0, t1, c); t1 = select(t1, t0, c); t0 = a0;
@@ -98,23 +103,17 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
             }
             if t3 < F32_MAX {
                 stack[sp] = e3;
-                if !any_hit {
-                    stack_t[sp] = t3;
-                }
+                stack_t[sp] = t3;
                 sp += 1u;
             }
             if t2 < F32_MAX {
                 stack[sp] = e2;
-                if !any_hit {
-                    stack_t[sp] = t2;
-                }
+                stack_t[sp] = t2;
                 sp += 1u;
             }
             if t1 < F32_MAX {
                 stack[sp] = e1;
-                if !any_hit {
-                    stack_t[sp] = t1;
-                }
+                stack_t[sp] = t1;
                 sp += 1u;
             }
             if t0 < F32_MAX {
@@ -123,7 +122,7 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
                 live = false;
                 while sp > 0u {
                     sp -= 1u;
-                    if any_hit || stack_t[sp] <= hit.t * 1.0000004 {
+                    if stack_t[sp] <= hit.t * 1.0000004 {
                         entry = stack[sp];
                         live = true;
                         break;
@@ -144,14 +143,16 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
             if r.x > 0.0 && !(HAS_ALPHA && alpha_passes(tri, r.yz, org, dir)) {
                 hit = Hit(r.x, r.y, r.z, tri);
                 if any_hit {
-                    return hit;
+                    hit.t = -1.0;
+                    sp = 0u;
+                    break;
                 }
             }
         }
         live = false;
         while sp > 0u {
             sp -= 1u;
-            if any_hit || stack_t[sp] <= hit.t * 1.0000004 {
+            if stack_t[sp] <= hit.t * 1.0000004 {
                 entry = stack[sp];
                 live = true;
                 break;

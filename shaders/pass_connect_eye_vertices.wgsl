@@ -7,6 +7,10 @@
 //          this pixel, with a shadow ray, for every s with k + s ≤ max_depth.
 // t = 1 is the splat pass's job. PT evaluates s ∈ {0, 1} with the same weights minus the
 // techniques it lacks (mis.wgsl `connections`).
+// Each technique with a shadow ray first becomes a ShadowQuery; the queries are traced
+// together afterwards, in batches of SHADOW_BATCH, where nothing else is live: the eye
+// vertex, its BSDF and the light sample held across each traversal made lavapipe's shadow
+// rays 2-3x slower than the same rays in a kernel of their own (bench-rays).
 
 // s = 0 at eye vertex v at depth `depth`: the unweighted estimate and its MIS weight.
 struct EmitterHit {
@@ -48,40 +52,37 @@ fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
     return EmitterHit(beta * emission_at(material, tri, vertex_barycentrics(v)), w);
 }
 
-// s = 1: next-event estimation at eye vertex v.
-// Shadow rays traced by this invocation, counted once at its end.
-var<private> shadow_rays: u32;
+// A technique's shadow ray (org towards dir, hits in (0, t_max)) and what it adds to the
+// pixel when the ray is unoccluded: MIS-weighted and not (for the strategy images). s = 0
+// where there is no ray to trace.
+struct ShadowQuery {
+    org: vec3<f32>,
+    t_max: f32,
+    dir: vec3<f32>,
+    s: u32,
+    weighted: vec3<f32>,
+    unweighted: vec3<f32>,
+}
 
-// `b` is v's BSDF (vertex_bsdf), evaluated once per eye vertex for all its techniques: with
-// textures it is the costly part.
-fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pixel: u32, t: u32) -> vec3<f32> {
+const NO_QUERY = ShadowQuery(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0u, vec3<f32>(0.0), vec3<f32>(0.0));
+
+// s = 1: next-event estimation at eye vertex v. `b` is v's BSDF (vertex_bsdf), evaluated
+// once per eye vertex for all its techniques: with textures it is the costly part.
+fn next_event_query(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>) -> ShadowQuery {
     let ls = sample_light(b.p, rng_3d(rng));
     if ls.pdf <= 0.0 || max3(ls.li) <= 0.0 {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     // On wo's geometric side, or across the surface for a transmitting BSDF.
     let cos_g = dot(ls.wi, b.ng) * b.side;
     let wi_l = to_local(b.frame, ls.wi);
     if !connectable_direction(b, cos_g, wi_l.z) {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     let wo_l = to_local(b.frame, b.wo);
     let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front, MODE_RADIANCE);
     if max3(f) <= 0.0 {
-        return vec3<f32>(0.0);
-    }
-    let org = offset_ray_origin(b.p, connection_offset_normal(b, cos_g), b.offset_scale);
-    var occluded: bool;
-    if ls.dist >= F32_MAX {
-        occluded = trace_occluded(org, ls.wi, F32_MAX);
-    } else {
-        let d = ls.target_p - org;
-        let dist = length(d);
-        occluded = trace_occluded(org, d / dist, dist);
-    }
-    shadow_rays += 1u;
-    if occluded {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     var bsdf_pdf_w = 0.0;
     if !ls.is_delta {
@@ -90,8 +91,13 @@ fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pi
     let w = mis_weight_light_sample(vertex_mis_state(v), bsdf_pdf_w, ls.pdf, ls.emission_pdf_ratio * abs(cos_g),
         bsdf_pdf(b.m, wi_l, wo_l, b.front), params.algorithm == ALGORITHM_BPT, params.mis_heuristic);
     let unweighted = v.throughput.rgb * f * ls.li / ls.pdf;
-    record_strategy(pixel, 1u, t, unweighted * w, unweighted);
-    return unweighted * w;
+    let org = offset_ray_origin(b.p, connection_offset_normal(b, cos_g), b.offset_scale);
+    if ls.dist >= F32_MAX {
+        return ShadowQuery(org, F32_MAX, ls.wi, 1u, unweighted * w, unweighted);
+    }
+    let d = ls.target_p - org;
+    let dist = length(d);
+    return ShadowQuery(org, dist, d / dist, 1u, unweighted * w, unweighted);
 }
 
 // Russian roulette on a connection before its shadow ray. A connection worth less than this
@@ -100,6 +106,10 @@ fn next_event_estimate(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>, pi
 // unbiased, and each survivor adds exactly share · mean: the shadow rays saved are those of
 // the connections that matter least. No roulette before a pixel has a mean.
 const RR_CONNECTION_SHARE: f32 = 0.1;
+
+// Shadow queries held before they are traced: NEE and the connections of an eye vertex at
+// depth 1 of a depth-8 path fit in one batch.
+const SHADOW_BATCH: u32 = 8u;
 
 fn connection_survival(pixel: u32, c: vec3<f32>) -> f32 {
     let threshold = RR_CONNECTION_SHARE * luminance(accumulation[pixel].rgb);
@@ -112,13 +122,13 @@ fn connection_survival(pixel: u32, c: vec3<f32>) -> f32 {
 
 // s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point); u: uniform, for
 // the roulette.
-fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s: u32, t: u32, u: f32) -> vec3<f32> {
+fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s: u32, u: f32) -> ShadowQuery {
     let l = vertex_bsdf(lv);
     let d = l.p - e.p;
     let dist2 = dot(d, d);
     // Coincident vertices: the geometry term has no finite value to offer.
     if !(dist2 > 1e-12 * max(dot(e.p, e.p), 1e-20)) {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     let dist = sqrt(dist2);
     let dir = d / dist;            // eye vertex → light vertex
@@ -127,7 +137,7 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     let e_wi = to_local(e.frame, dir);
     let l_wi = to_local(l.frame, -dir);
     if !connectable_direction(e, cos_e, e_wi.z) || !connectable_direction(l, cos_l, l_wi.z) {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     let e_wo = to_local(e.frame, e.wo);
     let f_e = bsdf_eval_cos(e.m, e_wo, e_wi, e.front, MODE_RADIANCE);
@@ -135,7 +145,7 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     let f_l = bsdf_eval_cos(l.m, l_wo, l_wi, l.front, MODE_IMPORTANCE) * shading_normal_correction(l.wo, -dir, l.ns, l.ng);
     let unweighted = v.throughput.rgb * f_e * lv.throughput.rgb * f_l / dist2;
     if max3(unweighted) <= 0.0 {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     // The MIS weight first: a connection of weight 0, or one the roulette drops, needs no
     // shadow ray.
@@ -145,22 +155,17 @@ fn connect_vertices(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     let w = mis_weight_connection(vertex_mis_state(v), vertex_mis_state(lv), eye_pdf_a,
         bsdf_pdf(e.m, e_wi, e_wo, e.front), light_pdf_a, bsdf_pdf(l.m, l_wi, l_wo, l.front), h);
     if !(w > 0.0) {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     let q = connection_survival(pixel, unweighted * w);
     if u >= q {
-        return vec3<f32>(0.0);
+        return NO_QUERY;
     }
     let org = offset_ray_origin(e.p, connection_offset_normal(e, cos_e), e.offset_scale);
     let target_p = offset_ray_origin(l.p, connection_offset_normal(l, cos_l), l.offset_scale);
     let seg = target_p - org;
     let seg_len = length(seg);
-    shadow_rays += 1u;
-    if trace_occluded(org, seg / seg_len, seg_len) {
-        return vec3<f32>(0.0);
-    }
-    record_strategy(pixel, s, t, unweighted * (w / q), unweighted / q);
-    return unweighted * (w / q);
+    return ShadowQuery(org, seg_len, seg / seg_len, s, unweighted * (w / q), unweighted / q);
 }
 
 @compute @workgroup_size(64)
@@ -191,28 +196,53 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         contributions[index] = vec4<f32>(radiance, 0.0);
         return;
     }
-    shadow_rays = 0u;
     let b = vertex_bsdf(v);
+    var queries: array<ShadowQuery, SHADOW_BATCH>;
+    var n = 0u;
     if depth < params.max_depth {
         var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
-        radiance += next_event_estimate(v, b, &rng, pixel, t);
+        queries[0] = next_event_query(v, b, &rng);
+        n = select(0u, 1u, queries[0].s != 0u);
     }
+    var j = 1u;
+    var last = 0u;
+    var lbase = 0u;
+    var u0 = 0.0;
     if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
         let light_path = local % params.light_path_count;
-        let lbase = light_path * params.max_depth;
-        let length = light_path_length(light_path);
+        lbase = light_path * params.max_depth;
         // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
-        let last = min(length, params.max_depth - depth);
+        last = min(light_path_length(light_path), params.max_depth - depth);
         // One uniform per eye vertex, rotated by the golden ratio for each connection: each
         // is uniform, which is all the roulette needs.
         var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
-        let u0 = rng_1d(&rr);
-        for (var j = 1u; j < last; j += 1u) {
+        u0 = rng_1d(&rr);
+    }
+    var shadow_rays = 0u;
+    loop {
+        // Fill the batch with connections, then trace it.
+        while n < SHADOW_BATCH && j < last {
             let lv = light_vertices[lbase + j];
             if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
-                let u = fract(u0 + f32(j) * 0.618034);
-                radiance += connect_vertices(v, b, lv, pixel, j + 1u, t, u);
+                let q = connection_query(v, b, lv, pixel, j + 1u, fract(u0 + f32(j) * 0.618034));
+                if q.s != 0u {
+                    queries[n] = q;
+                    n += 1u;
+                }
             }
+            j += 1u;
+        }
+        for (var k = 0u; k < n; k += 1u) {
+            let q = queries[k];
+            if !trace_occluded(q.org, q.dir, q.t_max) {
+                radiance += q.weighted;
+                record_strategy(pixel, q.s, t, q.weighted, q.unweighted);
+            }
+        }
+        shadow_rays += n;
+        n = 0u;
+        if j >= last {
+            break;
         }
     }
     contributions[index] = vec4<f32>(radiance, 0.0);

@@ -100,6 +100,30 @@ fn white_furnace_inside_an_emissive_sphere() {
     }
 }
 
+/// The same furnace, albedo 0.95 and depth 24: BPT's paths run far past one batch of the
+/// connection pass's shadow queries (SHADOW_BATCH = 8 in pass_connect_eye_vertices.wgsl), and
+/// the MIS weights of every (s, t) must still sum to one at every length. (Dropping the
+/// queries past the first batch costs only about 0.3% here, under this test's resolution; that
+/// was checked instead by a build with batches of 32, whose image was the same bit for bit.)
+#[test]
+fn a_deep_bpt_furnace_stays_exact() {
+    let rho = 0.95f32;
+    let mut m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::splat(1.0));
+    m.name = "glowing wall".into();
+    let tris = scenes::icosphere(Vec3::ZERO, 1.0, 2, true);
+    let scene = scenes::build(
+        vec![(tris, m)],
+        vec![],
+        scenes::camera(Vec3::new(0.1, 0.05, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
+        None,
+    );
+    let depth = 24u32;
+    let (img, _) = render(&scene, 24, 16, depth, Algorithm::Bpt);
+    let expected: f64 = (0..depth).map(|k| (rho as f64).powi(k as i32)).sum();
+    let (mean, err, _) = mean_and_error(&img, 1, |_| true);
+    assert_close("BPT furnace depth 24", mean, err, expected, 1e-4);
+}
+
 /// A convex diffuse sphere of albedo ρ under a constant background L: pixels on the sphere
 /// see ρ·L (one bounce, no self-occlusion), the others see L. Light tracing cannot see the
 /// background itself (no technique splats a direction at infinity): those pixels are black.

@@ -2,7 +2,7 @@
 # Regenerates docs/results.md: `bidir converge` on each scene in assets/ at 256², max depth 8,
 # 60 s per algorithm, against the scene's independent reference. Run from the repository root:
 #   bash docs/make_results.sh
-# It takes about 7 minutes on a 2-core machine with lavapipe. Nothing else should run meanwhile:
+# It takes about 8 minutes on a 2-core machine with lavapipe. Nothing else should run meanwhile:
 # the timings are the point.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,6 +44,30 @@ done
 rm -f "$out/compile.png" "$out/compile.json"
 # The per-algorithm EXRs are large and the PNGs show them; keep the repository small.
 rm -f "$out"/*/*.exr "$out/compile_times.md.tmp"
+
+# Ray queries alone (bidir bench-rays), against Mitsuba 3's on the same rays' kinds.
+"$bin" bench-rays assets/cornell_spheres/scene.gltf --runs 5 --json "$out/bench_rays.json" > /dev/null
+bench_rays_table() {
+  python3 - "$out/bench_rays.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+# Mitsuba 3.9.1 (llvm_ad_rgb) on this 2-core machine and mesh, batches of 1 M rays (issue 14).
+mitsuba = {"primary": (23.6, 68.8), "diffuse": (12.2, 27.5)}
+print("| rays | bidir closest | bidir any hit | Mitsuba closest | Mitsuba any hit | closest: Mitsuba / bidir | any hit: Mitsuba / bidir |")
+print("|---|---|---|---|---|---|---|")
+for s in d["sets"]:
+    c, a = s["closest"]["rays_per_second"] / 1e6, s["any_hit"]["rays_per_second"] / 1e6
+    m = mitsuba.get(s["name"])
+    if m:
+        print(f"| {s['name']} | {c:.2f} M/s | {a:.2f} M/s | {m[0]} M/s | {m[1]} M/s | {m[0] / c:.1f}× | {m[1] / a:.1f}× |")
+    else:
+        print(f"| {s['name']} | {c:.2f} M/s | {a:.2f} M/s | | | | |")
+print()
+print(f"{d['adapter']}, {d['triangles']} triangles, best of {d['runs']} runs; "
+      f"{d['check_sample']} rays of each set checked against the CPU BVH: "
+      f"{'no difference' if d['check_passed'] else 'DIFFERENCES (see the JSON)'}.")
+PY
+}
 
 samples_per_second() { # scene, algorithm (upper case): the samples/s column of its report row
   awk -F'|' -v a=" $2 " '$2 == a { gsub(/ /, "", $4); print $4 }' "$out/$1/report.md"
@@ -100,6 +124,16 @@ samples_per_second() { # scene, algorithm (upper case): the samples/s column of 
     sed -n '2,$p' docs/results/size-sweep.md
     echo
   fi
+  echo "## Ray queries alone, against Mitsuba 3"
+  echo
+  echo "\`bidir bench-rays assets/cornell_spheres/scene.gltf --runs 5\`: 1 M primary camera rays, the"
+  echo "diffuse bounces from their hits (incoherent) and shadow rays from those hits to the lights,"
+  echo "made once on the CPU, each query alone in its kernel. Mitsuba's figures are its"
+  echo "\`ray_intersect_preliminary\` (closest) and \`ray_test\` (any hit) on the same mesh, machine"
+  echo "and ray kinds, from issue 14 (Mitsuba 3.9.1, \`llvm_ad_rgb\`)."
+  echo
+  bench_rays_table
+  echo
   echo "## Against other renderers on this machine"
   echo
   echo "cornell_spheres, 256², max depth 8, pixel samples per second. The other renderers' figures"

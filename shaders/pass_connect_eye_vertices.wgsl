@@ -66,6 +66,10 @@ struct ShadowQuery {
 
 const NO_QUERY = ShadowQuery(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0u, vec3<f32>(0.0), vec3<f32>(0.0));
 
+// Shadow queries held before they are traced: NEE and the connections of an eye vertex at
+// depth 1 of a depth-8 path fit in one batch.
+const SHADOW_BATCH: u32 = 8u;
+
 // s = 1: next-event estimation at eye vertex v. `b` is v's BSDF (vertex_bsdf), evaluated
 // once per eye vertex for all its techniques: with textures it is the costly part.
 fn next_event_query(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>) -> ShadowQuery {
@@ -106,10 +110,6 @@ fn next_event_query(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>) -> Sh
 // unbiased, and each survivor adds exactly share · mean: the shadow rays saved are those of
 // the connections that matter least. No roulette before a pixel has a mean.
 const RR_CONNECTION_SHARE: f32 = 0.1;
-
-// Shadow queries held before they are traced: NEE and the connections of an eye vertex at
-// depth 1 of a depth-8 path fit in one batch.
-const SHADOW_BATCH: u32 = 8u;
 
 fn connection_survival(pixel: u32, c: vec3<f32>) -> f32 {
     let threshold = RR_CONNECTION_SHARE * luminance(accumulation[pixel].rgb);

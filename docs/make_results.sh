@@ -9,7 +9,10 @@ cd "$(dirname "$0")/.."
 cargo build --release --quiet
 bin=target/release/bidir
 out=docs/results
-rm -rf "$out"
+# Only what this script writes: docs/results also holds the size sweep's, the soak test's
+# and the BVH builders' tables, which their own scripts make.
+rm -rf "$out"/cornell_spheres "$out"/cornell_point_glass "$out"/kernels_* "$out"/compile_times.md \
+  "$out"/bench_rays.json
 mkdir -p "$out"
 
 run() { # scene, extra arguments

@@ -74,21 +74,26 @@ fn assert_close(name: &str, mean: f64, err: f64, expected: f64, bias_tolerance: 
     eprintln!("{name}: {mean:.5} ± {err:.5}, expected {expected:.5}");
 }
 
+/// A closed Lambertian sphere of albedo ρ and emission 1, seen from inside.
+fn emissive_furnace(rho: f32) -> bidir::scene::Scene {
+    let mut m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::splat(1.0));
+    m.name = "glowing wall".into();
+    let tris = scenes::icosphere(Vec3::ZERO, 1.0, 2, true);
+    scenes::build(
+        vec![(tris, m)],
+        vec![],
+        scenes::camera(Vec3::new(0.1, 0.05, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
+        None,
+    )
+}
+
 /// Inside a closed emissive Lambertian sphere (emission Le, albedo ρ) every ray sees
 /// L = Le · Σ_{k<D} ρ^k exactly, whatever the shape. NEE and emitter hits both contribute,
 /// so this checks the MIS weights sum to one and the area-light pdf.
 #[test]
 fn white_furnace_inside_an_emissive_sphere() {
     let rho = 0.6f32;
-    let mut m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::splat(1.0));
-    m.name = "glowing wall".into();
-    let tris = scenes::icosphere(Vec3::ZERO, 1.0, 2, true);
-    let scene = scenes::build(
-        vec![(tris, m)],
-        vec![],
-        scenes::camera(Vec3::new(0.1, 0.05, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
-        None,
-    );
+    let scene = emissive_furnace(rho);
     for algo in ALL {
         for depth in [1u32, 2, 5] {
             let (img, _) = render(&scene, 24, 16, depth, algo);
@@ -108,15 +113,7 @@ fn white_furnace_inside_an_emissive_sphere() {
 #[test]
 fn a_deep_bpt_furnace_stays_exact() {
     let rho = 0.95f32;
-    let mut m = scenes::material(BsdfKind::Lambert, Vec3::splat(rho), Vec3::splat(1.0));
-    m.name = "glowing wall".into();
-    let tris = scenes::icosphere(Vec3::ZERO, 1.0, 2, true);
-    let scene = scenes::build(
-        vec![(tris, m)],
-        vec![],
-        scenes::camera(Vec3::new(0.1, 0.05, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
-        None,
-    );
+    let scene = emissive_furnace(rho);
     let depth = 24u32;
     let (img, _) = render(&scene, 24, 16, depth, Algorithm::Bpt);
     let expected: f64 = (0..depth).map(|k| (rho as f64).powi(k as i32)).sum();

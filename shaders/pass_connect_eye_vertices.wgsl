@@ -8,9 +8,10 @@
 // t = 1 is the splat pass's job. PT evaluates s ∈ {0, 1} with the same weights minus the
 // techniques it lacks (mis.wgsl `connections`).
 // Each technique with a shadow ray first becomes a ShadowQuery; the queries are traced
-// together afterwards, in batches of SHADOW_BATCH, where nothing else is live: the eye
-// vertex, its BSDF and the light sample held across each traversal made lavapipe's shadow
-// rays 2-3x slower than the same rays in a kernel of their own (bench-rays).
+// together afterwards, in batches of SHADOW_BATCH. Traced inside each technique, with its
+// light sample and BSDF values live across the traversal, these rays ran 2-4x slower than
+// the same kind of rays alone (bench-rays); batched, BPT's connection pass takes 15-20% less
+// (the eye vertex and its BSDF stay live for a further batch, so some cost remains).
 
 // s = 0 at eye vertex v at depth `depth`: the unweighted estimate and its MIS weight.
 struct EmitterHit {

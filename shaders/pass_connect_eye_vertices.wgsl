@@ -169,59 +169,83 @@ fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     return ShadowQuery(org, seg_len, seg / seg_len, s, unweighted * (w / q), unweighted / q);
 }
 
+// The workgroup's shadow rays of one round: every invocation publishes its batch here, the
+// whole workgroup then traces them packed into its first lanes, and each owner reads back
+// which of its rays were occluded. A connection invocation is one eye vertex of a pixel and
+// most slots lie past the end of the path, so traced in place the rays filled about a
+// quarter of the SIMD lanes; packed, they fill nearly all (see the kernel's comment). 28
+// bytes a ray keep the queue within WebGPU's 16 KiB of workgroup memory.
+const CONNECT_WORKGROUP: u32 = 64u;
+const WORKGROUP_RAYS: u32 = CONNECT_WORKGROUP * SHADOW_BATCH;
+// Origin and t_max of each ray; t_max becomes -1 once the ray is found occluded.
+var<workgroup> wg_ray_origin: array<vec4<f32>, WORKGROUP_RAYS>;
+var<workgroup> wg_ray_dir: array<f32, 3u * WORKGROUP_RAYS>;
+var<workgroup> wg_ray_count: atomic<u32>;
+// Nonzero when some invocation has connections left for a further round.
+var<workgroup> wg_more: atomic<u32>;
+
 @compute @workgroup_size(64)
-fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+fn connect_eye_vertices(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
     // Pixel-major on purpose: a SIMD batch holds one pixel's eye vertices, which all connect
-    // to the same light subpath, so their loads and shadow rays are coherent. Slot-major
-    // (neighbouring pixels at one slot) measured 2× slower on lavapipe.
+    // to the same light subpath, so their loads are coherent. Slot-major (neighbouring pixels
+    // at one slot) measured 2× slower on lavapipe. The shadow rays are then packed across the
+    // workgroup (wg_ray_origin), which is why no invocation returns early: all of them meet
+    // at its barriers.
     let index = flat_index(gid, groups);
     let local = index / params.max_depth;
     let slot = index % params.max_depth;
-    if local >= params.pixel_count {
-        return;
-    }
-    if slot >= eye_path_length(local) {
-        contributions[index] = vec4<f32>(0.0);
-        return;
-    }
     let pixel = params.pixel_offset + local;
-    let v = eye_vertices[index];
     let depth = slot + 1u;
     let t = depth + 1u;
-    let hit = emitter_hit(v, depth);
-    var radiance = hit.radiance * hit.weight;
-    if max3(hit.radiance) > 0.0 {
-        record_strategy(pixel, 0u, t, radiance, hit.radiance);
+    let on_path = local < params.pixel_count && slot < eye_path_length(local);
+    var radiance = vec3<f32>(0.0);
+    var v: PathVertex;
+    var b: VertexBsdf;
+    var connectable = false;
+    if on_path {
+        v = eye_vertices[index];
+        let hit = emitter_hit(v, depth);
+        radiance = hit.radiance * hit.weight;
+        if max3(hit.radiance) > 0.0 {
+            record_strategy(pixel, 0u, t, radiance, hit.radiance);
+        }
+        connectable = bitcast<u32>(v.position.w) != INVALID && (v.normals.w & VERTEX_CONNECTABLE) != 0u;
     }
-    if bitcast<u32>(v.position.w) == INVALID || (v.normals.w & VERTEX_CONNECTABLE) == 0u {
-        contributions[index] = vec4<f32>(radiance, 0.0);
-        return;
-    }
-    let b = vertex_bsdf(v);
     var queries: array<ShadowQuery, SHADOW_BATCH>;
     var n = 0u;
-    if depth < params.max_depth {
-        var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
-        queries[0] = next_event_query(v, b, &rng);
-        n = select(0u, 1u, queries[0].s != 0u);
-    }
     var j = 1u;
     var last = 0u;
     var lbase = 0u;
     var u0 = 0.0;
-    if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
-        let light_path = local % params.light_path_count;
-        lbase = light_path * params.max_depth;
-        // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
-        last = min(light_path_length(light_path), params.max_depth - depth);
-        // One uniform per eye vertex, rotated by the golden ratio for each connection: each
-        // is uniform, which is all the roulette needs.
-        var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
-        u0 = rng_1d(&rr);
+    if connectable {
+        b = vertex_bsdf(v);
+        if depth < params.max_depth {
+            var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
+            queries[0] = next_event_query(v, b, &rng);
+            n = select(0u, 1u, queries[0].s != 0u);
+        }
+        if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
+            let light_path = local % params.light_path_count;
+            lbase = light_path * params.max_depth;
+            // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
+            last = min(light_path_length(light_path), params.max_depth - depth);
+            // One uniform per eye vertex, rotated by the golden ratio for each connection: each
+            // is uniform, which is all the roulette needs.
+            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
+            u0 = rng_1d(&rr);
+        }
     }
+    if lid == 0u {
+        atomicStore(&wg_ray_count, 0u);
+    }
+    workgroupBarrier();
     var shadow_rays = 0u;
     loop {
-        // Fill the batch with connections, then trace it.
+        // Fill this invocation's batch with connections and publish its rays.
         while n < SHADOW_BATCH && j < last {
             let lv = light_vertices[lbase + j];
             if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
@@ -233,20 +257,57 @@ fn connect_eye_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
             }
             j += 1u;
         }
+        var first = 0u;
+        if n > 0u {
+            first = atomicAdd(&wg_ray_count, n);
+            for (var k = 0u; k < n; k += 1u) {
+                let q = queries[k];
+                wg_ray_origin[first + k] = vec4<f32>(q.org, q.t_max);
+                wg_ray_dir[3u * (first + k)] = q.dir.x;
+                wg_ray_dir[3u * (first + k) + 1u] = q.dir.y;
+                wg_ray_dir[3u * (first + k) + 2u] = q.dir.z;
+            }
+        }
+        workgroupBarrier();
+        // Trace the workgroup's rays, packed into its first lanes.
+        let count = atomicLoad(&wg_ray_count);
+        for (var r = lid; r < count; r += CONNECT_WORKGROUP) {
+            let o = wg_ray_origin[r];
+            let d = vec3<f32>(wg_ray_dir[3u * r], wg_ray_dir[3u * r + 1u], wg_ray_dir[3u * r + 2u]);
+            if trace_occluded(o.xyz, d, o.w) {
+                wg_ray_origin[r].w = -1.0;
+            }
+        }
+        if lid == 0u {
+            atomicStore(&wg_more, 0u);
+        }
+        workgroupBarrier();
+        // Each owner adds its unoccluded techniques.
         for (var k = 0u; k < n; k += 1u) {
-            let q = queries[k];
-            if !trace_occluded(q.org, q.dir, q.t_max) {
+            if wg_ray_origin[first + k].w >= 0.0 {
+                let q = queries[k];
                 radiance += q.weighted;
                 record_strategy(pixel, q.s, t, q.weighted, q.unweighted);
             }
         }
         shadow_rays += n;
         n = 0u;
-        if j >= last {
+        if lid == 0u {
+            atomicStore(&wg_ray_count, 0u);
+        }
+        if j < last {
+            atomicStore(&wg_more, 1u);
+        }
+        // A barrier too: every owner has read its results before the next round's rays.
+        if workgroupUniformLoad(&wg_more) == 0u {
             break;
         }
     }
-    contributions[index] = vec4<f32>(radiance, 0.0);
+    if on_path {
+        contributions[index] = vec4<f32>(radiance, 0.0);
+    } else if local < params.pixel_count {
+        contributions[index] = vec4<f32>(0.0);
+    }
     if shadow_rays > 0u {
         atomicAdd(&counters[COUNTER_RAYS_CONNECT], shadow_rays);
     }

@@ -5,22 +5,34 @@
 // directly in light tracing). Contributions are divided by the light subpaths per iteration,
 // so the splat buffer holds this iteration's light-tracing estimate of each pixel.
 
-@compute @workgroup_size(64)
-fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let index = flat_index(gid, groups);
-    let local = index / params.max_depth;
-    let slot = index % params.max_depth;
-    if local >= params.light_path_count || slot >= light_path_length(local) {
-        return;
-    }
-    let lv = light_vertices[index];
+// The camera rays of the workgroup, packed before they are traced, as in the connection pass
+// (wg_ray_origin there): one invocation is one slot of a light subpath, and most slots lie past
+// the end of the subpath or make no ray. Origin and distance to the camera; the distance
+// becomes -1 once the ray is found occluded.
+const SPLAT_WORKGROUP: u32 = 64u;
+var<workgroup> wg_splat_origin: array<vec4<f32>, SPLAT_WORKGROUP>;
+var<workgroup> wg_splat_count: atomic<u32>;
+
+// The t = 1 technique at light vertex lv (slot `slot`): the unweighted contribution to pixel
+// `pixel` and the ray origin towards the camera, or valid = false where there is no ray to trace.
+struct CameraConnection {
+    valid: bool,
+    pixel: u32,
+    org: vec3<f32>,
+    weight: f32,
+    unweighted: vec3<f32>,
+}
+
+const NO_CAMERA_CONNECTION = CameraConnection(false, 0u, vec3<f32>(0.0), 0.0, vec3<f32>(0.0));
+
+fn camera_connection(lv: PathVertex) -> CameraConnection {
     if (lv.normals.w & VERTEX_CONNECTABLE) == 0u {
-        return;
+        return NO_CAMERA_CONNECTION;
     }
     let p = lv.position.xyz;
     let cam = project_to_camera(p);
     if !cam.valid {
-        return;
+        return NO_CAMERA_CONNECTION;
     }
     let ng = oct_decode(lv.normals.y);
     let tri = bitcast<u32>(lv.position.w);
@@ -36,7 +48,7 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     if (lv.normals.w & VERTEX_EMITTER) != 0u {
         // s = 1: Le towards the camera, over the area pdf of the emitter point.
         if cos_cam <= 0.0 && !material_double_sided(material) {
-            return;
+            return NO_CAMERA_CONNECTION;
         }
         side = select(-1.0, 1.0, cos_cam > 0.0);
         let le = emission_sampled_at(material, tri, vertex_barycentrics(lv));
@@ -48,7 +60,7 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         let b = vertex_bsdf(lv);
         let wi_l = to_local(b.frame, to_cam);
         if !connectable_direction(b, cos_cam * b.side, wi_l.z) {
-            return;
+            return NO_CAMERA_CONNECTION;
         }
         side = select(-1.0, 1.0, cos_cam > 0.0);
         let wo_l = to_local(b.frame, b.wo);
@@ -61,22 +73,62 @@ fn splat_light_vertices(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         }
     }
     if max3(unweighted) <= 0.0 {
-        return;
+        return NO_CAMERA_CONNECTION;
     }
     let org = offset_ray_origin(p, side * ng, triangle_offset_scale(tri));
-    let seg = params.cam_origin.xyz - org;
-    let seg_len = length(seg);
-    atomicAdd(&counters[COUNTER_RAYS_SPLAT], 1u);
-    if trace_occluded(org, seg / seg_len, seg_len) {
+    return CameraConnection(true, cam.pixel, org, w, unweighted);
+}
+
+@compute @workgroup_size(64)
+fn splat_light_vertices(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    // No invocation returns before the barriers below.
+    let index = flat_index(gid, groups);
+    let local = index / params.max_depth;
+    let slot = index % params.max_depth;
+    var c = NO_CAMERA_CONNECTION;
+    if local < params.light_path_count && slot < light_path_length(local) {
+        c = camera_connection(light_vertices[index]);
+    }
+    if lid == 0u {
+        atomicStore(&wg_splat_count, 0u);
+    }
+    workgroupBarrier();
+    var ray = 0u;
+    if c.valid {
+        ray = atomicAdd(&wg_splat_count, 1u);
+        wg_splat_origin[ray] = vec4<f32>(c.org, 0.0);
+    }
+    workgroupBarrier();
+    // Trace the workgroup's camera rays, packed into its first lanes.
+    if lid < atomicLoad(&wg_splat_count) {
+        let org = wg_splat_origin[lid].xyz;
+        let seg = params.cam_origin.xyz - org;
+        let seg_len = length(seg);
+        var dist = seg_len;
+        if trace_occluded(org, seg / seg_len, seg_len) {
+            dist = -1.0;
+        }
+        wg_splat_origin[lid].w = dist;
+    }
+    workgroupBarrier();
+    if !c.valid {
         return;
     }
-    let c = unweighted * w;
-    if !is_finite3(c) {
+    atomicAdd(&counters[COUNTER_RAYS_SPLAT], 1u);
+    if wg_splat_origin[ray].w < 0.0 {
+        return;
+    }
+    let contribution = c.unweighted * c.weight;
+    if !is_finite3(contribution) {
         atomicAdd(&counters[COUNTER_NON_FINITE_SPLATS], 1u);
         return;
     }
-    if max3(c) > 0.0 {
-        splat_add(cam.pixel, c);
+    if max3(contribution) > 0.0 {
+        splat_add(c.pixel, contribution);
     }
-    record_strategy(cam.pixel, slot + 1u, 1u, c, unweighted);
+    record_strategy(c.pixel, slot + 1u, 1u, contribution, c.unweighted);
 }

@@ -1,7 +1,8 @@
 // scene.wgsl: ray queries against the scene buffers (stack-based wide-BVH traversal, closest
 // and any hit) and the surface at a hit. Needs bindings.wgsl.
 
-const TRAVERSAL_STACK: u32 = 64u;   // = bvh_wide::TRAVERSAL_STACK on the CPU
+// TRAVERSAL_STACK, the stack's entries, is declared before this module by src/gpu/shaders.rs:
+// the scene's own bound (WideBvh::traversal_stack), not the 64 that any tree keeps within.
 const WIDE_EMPTY: u32 = 0xffffffffu;
 // A leaf on the stack: LEAF_FLAG | first triangle << 3 | (triangles − 1).
 const LEAF_FLAG: u32 = 0x80000000u;

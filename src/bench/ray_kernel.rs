@@ -22,9 +22,10 @@ use wgpu::util::DeviceExt;
 
 pub const BENCH_RAYS_WGSL: &str = include_str!("../../shaders/bench_rays.wgsl");
 
-/// The full WGSL source of the kernel, for a scene cut into `parts`.
-pub fn kernel_source(parts: &BindingParts) -> String {
-    format!("{}\n{BENCH_RAYS_WGSL}", scene_modules(parts))
+/// The full WGSL source of the kernel, for a scene cut into `parts` with a traversal stack of
+/// `traversal_stack` entries.
+pub fn kernel_source(parts: &BindingParts, traversal_stack: u32) -> String {
+    format!("{}\n{BENCH_RAYS_WGSL}", scene_modules(parts, traversal_stack))
 }
 
 /// Which query the kernel makes.
@@ -76,7 +77,7 @@ impl<'a> RayKernel<'a> {
         let b = renderer.scene_bindings()?;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("bench_rays"),
-            source: wgpu::ShaderSource::Wgsl(kernel_source(&b.parts).into()),
+            source: wgpu::ShaderSource::Wgsl(kernel_source(&b.parts, b.traversal_stack).into()),
         });
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("bench rays io"),
@@ -264,7 +265,7 @@ mod tests {
 
     #[test]
     fn kernel_validates_with_naga() {
-        let src = kernel_source(&BindingParts::default());
+        let src = kernel_source(&BindingParts::default(), crate::scene::bvh_wide::TRAVERSAL_STACK);
         let module = crate::gpu::shaders::validated_module(&src, Default::default());
         for q in Query::ALL {
             assert!(

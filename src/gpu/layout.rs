@@ -137,6 +137,7 @@ mod tests {
             crate::gpu::shaders::SplatMode::Float,
             true,
             &Default::default(),
+            crate::scene::bvh_wide::TRAVERSAL_STACK,
         );
         check(
             "PackedMaterial",

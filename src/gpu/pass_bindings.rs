@@ -70,7 +70,13 @@ pub fn busiest_pass_storage_buffers() -> u32 {
         Pass::ALL
             .into_iter()
             .map(|pass| {
-                let src = pass_source(pass, SplatMode::Fixed, true, &BindingParts::default());
+                let src = pass_source(
+                    pass,
+                    SplatMode::Fixed,
+                    true,
+                    &BindingParts::default(),
+                    crate::scene::bvh_wide::TRAVERSAL_STACK,
+                );
                 PassBindings::of(&src, pass.entry_point())
                     .expect("the passes' WGSL validates")
                     .storage_buffers()
@@ -87,7 +93,13 @@ mod tests {
     use crate::gpu::shaders::{Pass, SplatMode, pass_source};
 
     fn bindings(pass: Pass, parts: &BindingParts) -> PassBindings {
-        let src = pass_source(pass, SplatMode::Fixed, false, parts);
+        let src = pass_source(
+            pass,
+            SplatMode::Fixed,
+            false,
+            parts,
+            crate::scene::bvh_wide::TRAVERSAL_STACK,
+        );
         PassBindings::of(&src, pass.entry_point()).unwrap()
     }
 

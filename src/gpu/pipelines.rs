@@ -35,6 +35,8 @@ pub struct KernelConfig {
     pub features: FeatureSet,
     pub strategies: bool,
     pub parts: BindingParts,
+    /// The traversal stack's entries (`WideBvh::traversal_stack`).
+    pub traversal_stack: u32,
 }
 
 /// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl), not
@@ -115,7 +117,13 @@ impl PassPipelines {
         let sources: Vec<(Pass, String, PassBindings)> = Pass::ALL
             .into_iter()
             .map(|pass| {
-                let src = pass_source(pass, config.splat, config.strategies, &config.parts);
+                let src = pass_source(
+                    pass,
+                    config.splat,
+                    config.strategies,
+                    &config.parts,
+                    config.traversal_stack,
+                );
                 let bindings = PassBindings::of(&src, pass.entry_point())
                     .map_err(|e| anyhow::anyhow!("{}: {e}", pass.entry_point()))?;
                 Ok((pass, src, bindings))

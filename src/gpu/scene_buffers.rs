@@ -27,6 +27,8 @@ pub struct SceneBuffers {
     pub split: [Vec<wgpu::Buffer>; SplitArray::ALL.len()],
     /// How `split` is cut; the kernels are compiled for it.
     pub parts: BindingParts,
+    /// The traversal stack the kernels need for this BVH (`WideBvh::traversal_stack`).
+    pub traversal_stack: u32,
     /// Binding 4: materials, lights, their alias table, the environment map
     /// (`scene_tables.rs`).
     pub tables: wgpu::Buffer,
@@ -337,6 +339,7 @@ impl SceneBuffers {
         Ok(SceneBuffers {
             split,
             parts,
+            traversal_stack: wide.traversal_stack(),
             tables: make("scene_tables", bytemuck::cast_slice(&tables.data))?,
             lights_base: tables.lights_base,
             alias_base: tables.alias_base,

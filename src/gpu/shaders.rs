@@ -197,7 +197,13 @@ impl Pass {
 /// The full WGSL source of a pass, with the given splat module, and with the strategy-image
 /// bookkeeping only when `strategies` is on.
 /// The scene arrays' accessors follow bindings.wgsl, for the way `parts` cuts the arrays.
-pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool, parts: &BindingParts) -> String {
+pub fn pass_source(
+    pass: Pass,
+    splat: SplatMode,
+    strategies: bool,
+    parts: &BindingParts,
+    traversal_stack: u32,
+) -> String {
     let accessors = parts.wgsl();
     pass.modules()
         .iter()
@@ -206,6 +212,7 @@ pub fn pass_source(pass: Pass, splat: SplatMode, strategies: bool, parts: &Bindi
             STRATEGIES_SLOT if strategies => STRATEGIES.to_string(),
             STRATEGIES_SLOT => STRATEGIES_OFF.to_string(),
             BINDINGS => format!("{BINDINGS}\n{accessors}"),
+            SCENE => scene_module(traversal_stack),
             _ => m.to_string(),
         })
         .collect::<Vec<_>>()
@@ -227,9 +234,15 @@ pub fn pure_modules() -> String {
     .join("\n")
 }
 
+/// scene.wgsl with its traversal stack of `entries` (a scene's `WideBvh::traversal_stack`).
+fn scene_module(entries: u32) -> String {
+    format!("const TRAVERSAL_STACK: u32 = {entries}u;\n{SCENE}")
+}
+
 /// The pure modules plus the scene bindings and queries (BVH traversal, lights), for kernels
-/// that trace rays against an uploaded scene cut into `parts`.
-pub fn scene_modules(parts: &BindingParts) -> String {
+/// that trace rays against an uploaded scene cut into `parts`, with a traversal stack of
+/// `traversal_stack` entries.
+pub fn scene_modules(parts: &BindingParts, traversal_stack: u32) -> String {
     [
         COMMON,
         RNG,
@@ -240,7 +253,7 @@ pub fn scene_modules(parts: &BindingParts) -> String {
         MIS,
         BINDINGS,
         &parts.wgsl(),
-        SCENE,
+        &scene_module(traversal_stack),
         TEXTURES,
         ENVIRONMENT,
         LIGHTS,
@@ -262,6 +275,7 @@ pub fn validated_module(src: &str, capabilities: naga::valid::Capabilities) -> n
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::bvh_wide::TRAVERSAL_STACK;
 
     #[test]
     fn every_pass_validates_with_naga() {
@@ -276,7 +290,7 @@ mod tests {
                     [(p, m, st, BindingParts::default()), (p, m, st, split)]
                 })
         }) {
-            let src = pass_source(pass, splat, strategies, &parts);
+            let src = pass_source(pass, splat, strategies, &parts, TRAVERSAL_STACK);
             let module = validated_module(
                 &src,
                 naga::valid::Capabilities::default()

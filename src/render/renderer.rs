@@ -95,9 +95,10 @@ pub struct SceneBindings<'a> {
     pub state_layout: &'a wgpu::BindGroupLayout,
     pub scene_group: &'a wgpu::BindGroup,
     pub state_group: &'a wgpu::BindGroup,
-    /// How the scene's big arrays are cut: kernels on these groups link
-    /// `shaders::scene_modules(parts)`.
+    /// How the scene's big arrays are cut and the traversal stack's entries: kernels on these
+    /// groups link `shaders::scene_modules(parts, traversal_stack)`.
     pub parts: BindingParts,
+    pub traversal_stack: u32,
 }
 
 pub struct Renderer {
@@ -181,6 +182,7 @@ impl Renderer {
             &settings,
             &params,
             scene_buffers.parts,
+            scene_buffers.traversal_stack,
         )?;
         let (pass_groups, full_groups) =
             setup::bind_groups(&device, &pipelines, &params, &scene_buffers, &state);
@@ -293,6 +295,7 @@ impl Renderer {
             scene_group,
             state_group,
             parts: self.scene_buffers.parts,
+            traversal_stack: self.scene_buffers.traversal_stack,
         })
     }
 

@@ -93,10 +93,11 @@ pub(super) fn wide_bvh(scene: &Scene, bvh: &Bvh) -> Result<WideBvh> {
     let wide = WideBvh::from_binary(bvh)
         .map_err(|e| anyhow::anyhow!("{}: the BVH cannot be uploaded: {e}", scene.name))?;
     log::info!(
-        "wide BVH: {} nodes, {:.2} children per node, at most {} stack entries",
+        "wide BVH: {} nodes, {:.2} children per node, at most {} stack entries (the kernels get {})",
         wide.nodes.len(),
         wide.mean_children,
-        wide.max_stack
+        wide.max_stack,
+        wide.traversal_stack()
     );
     Ok(wide)
 }
@@ -319,6 +320,7 @@ pub(super) fn build_pipelines(
     settings: &RenderSettings,
     params: &ParamsBuffer,
     parts: BindingParts,
+    traversal_stack: u32,
 ) -> Result<PassPipelines> {
     let disk_cache = DiskPipelineCache::open(ctx);
     let config = KernelConfig {
@@ -326,6 +328,7 @@ pub(super) fn build_pipelines(
         features,
         strategies: settings.strategies != StrategyImages::Off,
         parts,
+        traversal_stack,
     };
     let pipelines = PassPipelines::new(
         &ctx.device,

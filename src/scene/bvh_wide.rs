@@ -35,7 +35,8 @@ use super::bvh::{Bvh, BvhNode, MAX_DEPTH};
 pub const WIDTH: usize = 4;
 /// `count` of an empty child slot.
 pub const EMPTY: u32 = u32::MAX;
-/// Stack entries of the GPU traversal (`TRAVERSAL_STACK` in scene.wgsl).
+/// The most stack entries a GPU traversal of any tree can need: the collapse keeps every tree
+/// within it. The kernels of one scene get that scene's own bound (`traversal_stack`).
 pub const TRAVERSAL_STACK: u32 = MAX_DEPTH;
 /// Stack entry flag of a leaf; the leaf's first triangle and count − 1 fill the other bits.
 pub const LEAF_FLAG: u32 = 1 << 31;
@@ -71,6 +72,14 @@ pub struct WideBvh {
 }
 
 impl WideBvh {
+    /// The stack entries this tree's traversal gets (`TRAVERSAL_STACK` in scene.wgsl): its
+    /// `max_stack`, rounded up to a multiple of 8 so that similar scenes share kernels. WGSL
+    /// zero-initialises the stack at every query, so 64 entries where a scene needs 33 cost
+    /// time: 6-13% of the PT and BPT samples/s on cornell_spheres (lavapipe).
+    pub fn traversal_stack(&self) -> u32 {
+        self.max_stack.next_multiple_of(8).clamp(8, TRAVERSAL_STACK)
+    }
+
     /// Collapses `bvh`. Fails only for trees the GPU encoding cannot hold: a leaf of more than
     /// [`MAX_LEAF_TRIANGLES`] or a triangle index from [`MAX_TRIANGLES`] on.
     pub fn from_binary(bvh: &Bvh) -> Result<WideBvh, String> {

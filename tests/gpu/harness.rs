@@ -76,7 +76,7 @@ fn run(
     let group = if renderer.is_some() { 2 } else { 0 };
     let bindings = renderer.map(|r| r.scene_bindings().expect("the full layouts on lavapipe"));
     let prelude = match &bindings {
-        Some(b) => scene_modules(&b.parts),
+        Some(b) => scene_modules(&b.parts, b.traversal_stack),
         None => pure_modules(),
     };
     let source = format!("{prelude}\n{kernel}\n{}", wrapper(group, outputs_per_input));

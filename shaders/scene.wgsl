@@ -60,12 +60,18 @@ fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_ma
 // order finds an occluder sooner, and the early return cost more than the sort.
 // The pushes and the two pops are written out, not helpers taking the stack by pointer: those
 // measured a third slower on lavapipe.
+// The traversal stack: entries and their entry distances. Private globals, not locals of
+// trace_ray: WGSL zero-initialises a local array at every call, a private one once per
+// invocation, and a kernel that traces several rays zeroed it for each (in-kernel rays/s
+// +20-25% on lavapipe). Entries at and above sp are never read, so what a previous ray left
+// there does not matter.
+var<private> traversal_stack: array<u32, TRAVERSAL_STACK>;
+var<private> traversal_stack_t: array<f32, TRAVERSAL_STACK>;
+
 fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     let sh = ray_shear(dir);
     let inv_dir = safe_inverse(dir);
     var hit = Hit(t_max_in, 0.0, 0.0, INVALID);
-    var stack: array<u32, TRAVERSAL_STACK>;
-    var stack_t: array<f32, TRAVERSAL_STACK>;
     var sp = 0u;
     var entry = 0u;
     var live = true;
@@ -103,18 +109,18 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
                 let b6 = select(e1, e2, c); e2 = select(e2, e1, c); e1 = b6;
             }
             if t3 < F32_MAX {
-                stack[sp] = e3;
-                stack_t[sp] = t3;
+                traversal_stack[sp] = e3;
+                traversal_stack_t[sp] = t3;
                 sp += 1u;
             }
             if t2 < F32_MAX {
-                stack[sp] = e2;
-                stack_t[sp] = t2;
+                traversal_stack[sp] = e2;
+                traversal_stack_t[sp] = t2;
                 sp += 1u;
             }
             if t1 < F32_MAX {
-                stack[sp] = e1;
-                stack_t[sp] = t1;
+                traversal_stack[sp] = e1;
+                traversal_stack_t[sp] = t1;
                 sp += 1u;
             }
             if t0 < F32_MAX {
@@ -123,8 +129,8 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
                 live = false;
                 while sp > 0u {
                     sp -= 1u;
-                    if stack_t[sp] <= hit.t * 1.0000004 {
-                        entry = stack[sp];
+                    if traversal_stack_t[sp] <= hit.t * 1.0000004 {
+                        entry = traversal_stack[sp];
                         live = true;
                         break;
                     }
@@ -153,8 +159,8 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
         live = false;
         while sp > 0u {
             sp -= 1u;
-            if stack_t[sp] <= hit.t * 1.0000004 {
-                entry = stack[sp];
+            if traversal_stack_t[sp] <= hit.t * 1.0000004 {
+                entry = traversal_stack[sp];
                 live = true;
                 break;
             }

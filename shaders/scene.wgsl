@@ -62,9 +62,10 @@ fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_ma
 // measured a third slower on lavapipe.
 // The traversal stack: entries and their entry distances. Private globals, not locals of
 // trace_ray: WGSL zero-initialises a local array at every call, a private one once per
-// invocation, and a kernel that traces several rays zeroed it for each (in-kernel rays/s
-// +20-25% on lavapipe). Entries at and above sp are never read, so what a previous ray left
-// there does not matter.
+// invocation, and a kernel that traces several rays zeroed it for each (PT samples/s
+// +18%, BPT +22% on lavapipe). Entries at and above sp are never read, so what a previous ray left
+// there does not matter. Two arrays rather than one of vec2 (entry, distance bits): that
+// measured 2.5x slower on lavapipe.
 var<private> traversal_stack: array<u32, TRAVERSAL_STACK>;
 var<private> traversal_stack_t: array<f32, TRAVERSAL_STACK>;
 

@@ -25,7 +25,10 @@ pub const BENCH_RAYS_WGSL: &str = include_str!("../../shaders/bench_rays.wgsl");
 /// The full WGSL source of the kernel, for a scene cut into `parts` with a traversal stack of
 /// `traversal_stack` entries.
 pub fn kernel_source(parts: &BindingParts, traversal_stack: u32) -> String {
-    format!("{}\n{BENCH_RAYS_WGSL}", scene_modules(parts, traversal_stack))
+    format!(
+        "{}\n{BENCH_RAYS_WGSL}",
+        scene_modules(parts, traversal_stack)
+    )
 }
 
 /// Which query the kernel makes.
@@ -265,7 +268,10 @@ mod tests {
 
     #[test]
     fn kernel_validates_with_naga() {
-        let src = kernel_source(&BindingParts::default(), crate::scene::bvh_wide::TRAVERSAL_STACK);
+        let src = kernel_source(
+            &BindingParts::default(),
+            crate::scene::bvh_wide::TRAVERSAL_STACK,
+        );
         let module = crate::gpu::shaders::validated_module(&src, Default::default());
         for q in Query::ALL {
             assert!(

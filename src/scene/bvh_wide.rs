@@ -73,9 +73,11 @@ pub struct WideBvh {
 
 impl WideBvh {
     /// The stack entries this tree's traversal gets (`TRAVERSAL_STACK` in scene.wgsl): its
-    /// `max_stack`, rounded up to a multiple of 8 so that similar scenes share kernels. WGSL
-    /// zero-initialises the stack at every query, so 64 entries where a scene needs 33 cost
-    /// time: 6-13% of the PT and BPT samples/s on cornell_spheres (lavapipe).
+    /// `max_stack`, rounded up to a multiple of 8 so that similar scenes share kernels, rather
+    /// than the 64 any tree fits in. While the stack was a local array, zeroed by WGSL at every
+    /// query, 40 entries for cornell_spheres' 33 made PT 20% faster on lavapipe; now that it is
+    /// zeroed once per invocation the size no longer shows there, but it is still the memory
+    /// each invocation holds for its stack (registers or local memory on a GPU).
     pub fn traversal_stack(&self) -> u32 {
         self.max_stack.next_multiple_of(8).clamp(8, TRAVERSAL_STACK)
     }

@@ -99,6 +99,9 @@ fn validate(bvh: &Bvh, wide: &WideBvh, tris: &[[Vec3; 3]]) -> u32 {
     );
     assert_eq!(worst, wide.max_stack);
     assert!(wide.max_stack < TRAVERSAL_STACK);
+    // The kernels' stack holds the worst case, in steps of 8.
+    let entries = wide.traversal_stack();
+    assert!(entries >= wide.max_stack && entries <= TRAVERSAL_STACK && entries.is_multiple_of(8));
     worst
 }
 

@@ -169,18 +169,8 @@ fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     return ShadowQuery(org, seg_len, seg / seg_len, s, unweighted * (w / q), unweighted / q);
 }
 
-// The workgroup's shadow rays of one round: every invocation publishes its batch here, the
-// whole workgroup then traces them packed into its first lanes, and each owner reads back
-// which of its rays were occluded. A connection invocation is one eye vertex of a pixel and
-// most slots lie past the end of the path, so traced in place the rays filled about a
-// quarter of the SIMD lanes; packed, they fill nearly all (see the kernel's comment). 28
-// bytes a ray keep the queue within WebGPU's 16 KiB of workgroup memory.
-const CONNECT_WORKGROUP: u32 = 64u;
-const WORKGROUP_RAYS: u32 = CONNECT_WORKGROUP * SHADOW_BATCH;
-// Origin and t_max of each ray; t_max becomes -1 once the ray is found occluded.
-var<workgroup> wg_ray_origin: array<vec4<f32>, WORKGROUP_RAYS>;
-var<workgroup> wg_ray_dir: array<f32, 3u * WORKGROUP_RAYS>;
-var<workgroup> wg_ray_count: atomic<u32>;
+// A round publishes up to SHADOW_BATCH rays per invocation (shadow_ray_queue.wgsl).
+const SHADOW_QUEUE_RAYS: u32 = SHADOW_QUEUE_WORKGROUP * SHADOW_BATCH;
 // Nonzero when some invocation has connections left for a further round.
 var<workgroup> wg_more: atomic<u32>;
 
@@ -193,8 +183,8 @@ fn connect_eye_vertices(
     // Pixel-major on purpose: a SIMD batch holds one pixel's eye vertices, which all connect
     // to the same light subpath, so their loads are coherent. Slot-major (neighbouring pixels
     // at one slot) measured 2× slower on lavapipe. The shadow rays are then packed across the
-    // workgroup (wg_ray_origin), which is why no invocation returns early: all of them meet
-    // at its barriers.
+    // workgroup (shadow_ray_queue.wgsl), which is why no invocation returns early: all of them
+    // meet at its barriers.
     let index = flat_index(gid, groups);
     let local = index / params.max_depth;
     let slot = index % params.max_depth;
@@ -239,9 +229,7 @@ fn connect_eye_vertices(
             u0 = rng_1d(&rr);
         }
     }
-    if lid == 0u {
-        atomicStore(&wg_ray_count, 0u);
-    }
+    shadow_queue_clear(lid);
     workgroupBarrier();
     var shadow_rays = 0u;
     loop {
@@ -259,32 +247,21 @@ fn connect_eye_vertices(
         }
         var first = 0u;
         if n > 0u {
-            first = atomicAdd(&wg_ray_count, n);
+            first = shadow_queue_reserve(n);
             for (var k = 0u; k < n; k += 1u) {
                 let q = queries[k];
-                wg_ray_origin[first + k] = vec4<f32>(q.org, q.t_max);
-                wg_ray_dir[3u * (first + k)] = q.dir.x;
-                wg_ray_dir[3u * (first + k) + 1u] = q.dir.y;
-                wg_ray_dir[3u * (first + k) + 2u] = q.dir.z;
+                shadow_queue_put(first + k, q.org, q.dir, q.t_max);
             }
         }
         workgroupBarrier();
-        // Trace the workgroup's rays, packed into its first lanes.
-        let count = atomicLoad(&wg_ray_count);
-        for (var r = lid; r < count; r += CONNECT_WORKGROUP) {
-            let o = wg_ray_origin[r];
-            let d = vec3<f32>(wg_ray_dir[3u * r], wg_ray_dir[3u * r + 1u], wg_ray_dir[3u * r + 2u]);
-            if trace_occluded(o.xyz, d, o.w) {
-                wg_ray_origin[r].w = -1.0;
-            }
-        }
+        shadow_queue_trace(lid);
         if lid == 0u {
             atomicStore(&wg_more, 0u);
         }
         workgroupBarrier();
         // Each owner adds its unoccluded techniques.
         for (var k = 0u; k < n; k += 1u) {
-            if wg_ray_origin[first + k].w >= 0.0 {
+            if shadow_queue_unoccluded(first + k) {
                 let q = queries[k];
                 radiance += q.weighted;
                 record_strategy(pixel, q.s, t, q.weighted, q.unweighted);
@@ -292,9 +269,7 @@ fn connect_eye_vertices(
         }
         shadow_rays += n;
         n = 0u;
-        if lid == 0u {
-            atomicStore(&wg_ray_count, 0u);
-        }
+        shadow_queue_clear(lid);
         if j < last {
             atomicStore(&wg_more, 1u);
         }

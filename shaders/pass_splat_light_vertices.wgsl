@@ -5,25 +5,22 @@
 // directly in light tracing). Contributions are divided by the light subpaths per iteration,
 // so the splat buffer holds this iteration's light-tracing estimate of each pixel.
 
-// The camera rays of the workgroup, packed before they are traced, as in the connection pass
-// (wg_ray_origin there): one invocation is one slot of a light subpath, and most slots lie past
-// the end of the subpath or make no ray. Origin and distance to the camera; the distance
-// becomes -1 once the ray is found occluded.
-const SPLAT_WORKGROUP: u32 = 64u;
-var<workgroup> wg_splat_origin: array<vec4<f32>, SPLAT_WORKGROUP>;
-var<workgroup> wg_splat_count: atomic<u32>;
+// One camera ray at most per invocation (shadow_ray_queue.wgsl).
+const SHADOW_QUEUE_RAYS: u32 = SHADOW_QUEUE_WORKGROUP;
 
-// The t = 1 technique at light vertex lv (slot `slot`): the unweighted contribution to pixel
-// `pixel` and the ray origin towards the camera, or valid = false where there is no ray to trace.
+// The t = 1 technique at light vertex lv: the unweighted contribution to pixel `pixel`, its
+// MIS weight and the shadow ray to the camera, or valid = false where there is no ray to trace.
 struct CameraConnection {
     valid: bool,
     pixel: u32,
     org: vec3<f32>,
+    dist: f32,
+    dir: vec3<f32>,
     weight: f32,
     unweighted: vec3<f32>,
 }
 
-const NO_CAMERA_CONNECTION = CameraConnection(false, 0u, vec3<f32>(0.0), 0.0, vec3<f32>(0.0));
+const NO_CAMERA_CONNECTION = CameraConnection(false, 0u, vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0.0, vec3<f32>(0.0));
 
 fn camera_connection(lv: PathVertex) -> CameraConnection {
     if (lv.normals.w & VERTEX_CONNECTABLE) == 0u {
@@ -76,7 +73,9 @@ fn camera_connection(lv: PathVertex) -> CameraConnection {
         return NO_CAMERA_CONNECTION;
     }
     let org = offset_ray_origin(p, side * ng, triangle_offset_scale(tri));
-    return CameraConnection(true, cam.pixel, org, w, unweighted);
+    let seg = params.cam_origin.xyz - org;
+    let seg_len = length(seg);
+    return CameraConnection(true, cam.pixel, org, seg_len, seg / seg_len, w, unweighted);
 }
 
 @compute @workgroup_size(64)
@@ -93,33 +92,21 @@ fn splat_light_vertices(
     if local < params.light_path_count && slot < light_path_length(local) {
         c = camera_connection(light_vertices[index]);
     }
-    if lid == 0u {
-        atomicStore(&wg_splat_count, 0u);
-    }
+    shadow_queue_clear(lid);
     workgroupBarrier();
     var ray = 0u;
     if c.valid {
-        ray = atomicAdd(&wg_splat_count, 1u);
-        wg_splat_origin[ray] = vec4<f32>(c.org, 0.0);
+        ray = shadow_queue_reserve(1u);
+        shadow_queue_put(ray, c.org, c.dir, c.dist);
     }
     workgroupBarrier();
-    // Trace the workgroup's camera rays, packed into its first lanes.
-    if lid < atomicLoad(&wg_splat_count) {
-        let org = wg_splat_origin[lid].xyz;
-        let seg = params.cam_origin.xyz - org;
-        let seg_len = length(seg);
-        var dist = seg_len;
-        if trace_occluded(org, seg / seg_len, seg_len) {
-            dist = -1.0;
-        }
-        wg_splat_origin[lid].w = dist;
-    }
+    shadow_queue_trace(lid);
     workgroupBarrier();
     if !c.valid {
         return;
     }
     atomicAdd(&counters[COUNTER_RAYS_SPLAT], 1u);
-    if wg_splat_origin[ray].w < 0.0 {
+    if !shadow_queue_unoccluded(ray) {
         return;
     }
     let contribution = c.unweighted * c.weight;

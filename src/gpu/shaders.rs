@@ -22,6 +22,7 @@ pub mod modules {
     pub const PATH_VERTEX: &str = include_str!("../../shaders/path_vertex.wgsl");
     pub const SPLAT_FLOAT: &str = include_str!("../../shaders/splat_float.wgsl");
     pub const SPLAT_FIXED: &str = include_str!("../../shaders/splat_fixed.wgsl");
+    pub const SHADOW_RAY_QUEUE: &str = include_str!("../../shaders/shadow_ray_queue.wgsl");
     pub const STRATEGIES: &str = include_str!("../../shaders/strategies.wgsl");
     pub const STRATEGIES_OFF: &str = include_str!("../../shaders/strategies_off.wgsl");
     pub const PASS_TRACE_LIGHT_SUBPATHS: &str =
@@ -163,6 +164,7 @@ impl Pass {
                 PATH_VERTEX,
                 SPLAT_SLOT,
                 STRATEGIES_SLOT,
+                SHADOW_RAY_QUEUE,
                 PASS_CONNECT_EYE_VERTICES,
             ],
             Pass::SplatLightVertices => &[
@@ -180,6 +182,7 @@ impl Pass {
                 PATH_VERTEX,
                 SPLAT_SLOT,
                 STRATEGIES_SLOT,
+                SHADOW_RAY_QUEUE,
                 PASS_SPLAT_LIGHT_VERTICES,
             ],
             Pass::SumEyeContributions => &[COMMON, BINDINGS, PASS_SUM_EYE_CONTRIBUTIONS],

@@ -7,11 +7,11 @@
 //          this pixel, with a shadow ray, for every s with k + s ≤ max_depth.
 // t = 1 is the splat pass's job. PT evaluates s ∈ {0, 1} with the same weights minus the
 // techniques it lacks (mis.wgsl `connections`).
-// Each technique with a shadow ray first becomes a ShadowQuery; the queries are traced
-// together afterwards, in batches of SHADOW_BATCH. Traced inside each technique, with its
-// light sample and BSDF values live across the traversal, these rays ran 2-4x slower than
-// the same kind of rays alone (bench-rays); batched, BPT's connection pass takes 15-20% less
-// (the eye vertex and its BSDF stay live for a further batch, so some cost remains).
+// Each technique with a shadow ray first becomes a ShadowQuery, held in a batch of up to
+// SHADOW_BATCH. The workgroup then traces all its batches together, packed into its first
+// lanes (shadow_ray_queue.wgsl), and each invocation adds its unoccluded techniques; a path
+// longer than one batch takes further rounds. Batching took BPT's connection pass 15-20%
+// below tracing inside each technique, and packing the batches 15% below that.
 
 // s = 0 at eye vertex v at depth `depth`: the unweighted estimate and its MIS weight.
 struct EmitterHit {
@@ -172,7 +172,7 @@ fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
 // A round publishes up to SHADOW_BATCH rays per invocation (shadow_ray_queue.wgsl).
 const SHADOW_QUEUE_RAYS: u32 = SHADOW_QUEUE_WORKGROUP * SHADOW_BATCH;
 // Nonzero when some invocation has connections left for a further round.
-var<workgroup> wg_more: atomic<u32>;
+var<workgroup> more_rounds: atomic<u32>;
 
 @compute @workgroup_size(64)
 fn connect_eye_vertices(
@@ -256,7 +256,7 @@ fn connect_eye_vertices(
         workgroupBarrier();
         shadow_queue_trace(lid);
         if lid == 0u {
-            atomicStore(&wg_more, 0u);
+            atomicStore(&more_rounds, 0u);
         }
         workgroupBarrier();
         // Each owner adds its unoccluded techniques.
@@ -271,10 +271,10 @@ fn connect_eye_vertices(
         n = 0u;
         shadow_queue_clear(lid);
         if j < last {
-            atomicStore(&wg_more, 1u);
+            atomicStore(&more_rounds, 1u);
         }
         // A barrier too: every owner has read its results before the next round's rays.
-        if workgroupUniformLoad(&wg_more) == 0u {
+        if workgroupUniformLoad(&more_rounds) == 0u {
             break;
         }
     }

@@ -174,7 +174,7 @@ const SHADOW_QUEUE_RAYS: u32 = SHADOW_QUEUE_WORKGROUP * SHADOW_BATCH;
 // Nonzero when some invocation has connections left for a further round.
 var<workgroup> more_rounds: atomic<u32>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(SHADOW_QUEUE_WORKGROUP)
 fn connect_eye_vertices(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,

@@ -78,7 +78,7 @@ fn camera_connection(lv: PathVertex) -> CameraConnection {
     return CameraConnection(true, cam.pixel, org, seg_len, seg / seg_len, w, unweighted);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(SHADOW_QUEUE_WORKGROUP)
 fn splat_light_vertices(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,

@@ -8,7 +8,7 @@
 // shadow_queue_trace, a barrier, shadow_queue_unoccluded. 28 bytes a ray keep the connection
 // pass's 512 rays within WebGPU's 16 KiB of workgroup memory. Needs scene.wgsl.
 
-const SHADOW_QUEUE_WORKGROUP: u32 = 64u;   // the passes' @workgroup_size
+const SHADOW_QUEUE_WORKGROUP: u32 = 64u;   // the @workgroup_size of the passes that use the queue
 // Origin and t_max of each ray; t_max becomes -1 once the ray is found occluded.
 var<workgroup> shadow_queue_origin: array<vec4<f32>, SHADOW_QUEUE_RAYS>;
 var<workgroup> shadow_queue_dir: array<f32, 3u * SHADOW_QUEUE_RAYS>;

@@ -67,9 +67,8 @@ struct ShadowQuery {
 
 const NO_QUERY = ShadowQuery(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0u, vec3<f32>(0.0), vec3<f32>(0.0));
 
-// Shadow queries held before they are traced: NEE and the connections of an eye vertex at
-// depth 1 of a depth-8 path fit in one batch.
-const SHADOW_BATCH: u32 = 8u;
+// SHADOW_BATCH, the shadow queries held before they are traced, is declared before this
+// module by src/gpu/shaders.rs: 8 for BPT, 1 for PT (shadow_batch says why).
 
 // s = 1: next-event estimation at eye vertex v. `b` is v's BSDF (vertex_bsdf), evaluated
 // once per eye vertex for all its techniques: with textures it is the costly part.

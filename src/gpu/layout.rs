@@ -138,6 +138,7 @@ mod tests {
             true,
             &Default::default(),
             crate::scene::bvh_wide::TRAVERSAL_STACK,
+            true,
         );
         check(
             "PackedMaterial",

@@ -8,6 +8,12 @@ use crate::gpu::pipelines::dispatch_size;
 use crate::gpu::shaders::Pass;
 use anyhow::Result;
 
+/// Light subpaths each invocation of the light pass traces, one after another (lane i of n
+/// takes the wave's subpaths i, i + n, …): a lane whose subpath ends starts its next one
+/// instead of idling, masked, until the longest subpath of its SIMD batch ends (path
+/// regeneration). 4 keeps a 256² wave at 16 k invocations, enough to fill a GPU.
+const LIGHT_PATHS_PER_LANE: u32 = 4;
+
 impl Renderer {
     /// The most iterations one `render` call can record in one submission.
     pub fn max_iterations_per_submit(&self) -> u32 {
@@ -78,7 +84,7 @@ impl Renderer {
             (
                 Pass::TraceLightSubpaths,
                 algorithm.traces_light_subpaths(),
-                w.lights,
+                w.lights.div_ceil(LIGHT_PATHS_PER_LANE),
             ),
             (
                 Pass::TraceEyeSubpaths,

@@ -8,6 +8,7 @@ use web_time::Instant;
 
 use anyhow::{Result, bail};
 
+use super::Algorithm;
 use super::camera::set_camera;
 use super::counters::COUNTER_SLOTS;
 use super::renderer::RenderSettings;
@@ -329,6 +330,7 @@ pub(super) fn build_pipelines(
         strategies: settings.strategies != StrategyImages::Off,
         parts,
         traversal_stack,
+        connections: settings.algorithm == Algorithm::Bpt,
     };
     let pipelines = PassPipelines::new(
         &ctx.device,

@@ -4,7 +4,13 @@
 // roulette. Slot 0 holds the emitter point of an area light (for s = 1, t = 1); slot k holds
 // the k-th hit, for k < max_depth, with its throughput and the recursive MIS quantities.
 // Each lane traces several subpaths one after another (lane i of n takes the wave's subpaths
-// i, i + n, …; LIGHT_PATHS_PER_LANE in src/render/iterations.rs), as the eye pass does.
+// i, i + n, …; LIGHT_PATHS_PER_LANE in src/render/iterations.rs) and starts the next as soon
+// as one ends, so that the lanes of a SIMD batch keep tracing rather than wait, masked, for
+// the longest subpath of their batch (path regeneration). Which lane traces a subpath does
+// not change it: its random numbers come from its index. A counter claimed with atomicAdd
+// would balance better, but on lavapipe (Mesa 22.3) claims made in divergent control flow
+// were lost (8168 of 8192 in a test). The eye pass keeps one path per lane: the same loop
+// there grew lavapipe's process by about 1 MB per iteration (tests/gpu/memory.rs).
 
 // A light subpath in flight: its state between bounces.
 struct LightPath {

@@ -57,6 +57,11 @@ fn start_light_path(local: u32, rng: ptr<function, Rng>) -> LightStart {
     return LightStart(path, true);
 }
 
+// The subpath's length (path.depth vertices) into slot 0's flags word (bindings.wgsl).
+fn end_light_path(path: LightPath) {
+    light_vertices[path.local * params.max_depth].normals.w = path.flags0 | (path.depth << PATH_LENGTH_SHIFT);
+}
+
 @compute @workgroup_size(64)
 fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let lanes = groups.x * groups.y * 64u;
@@ -79,7 +84,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
             tracing = start.valid && params.max_depth > 1u;
             if !tracing {
                 if start.valid {
-                    light_vertices[local * params.max_depth].normals.w = path.flags0 | (1u << PATH_LENGTH_SHIFT);
+                    end_light_path(path);   // the emitter point alone (max_depth 1)
                 }
                 continue;
             }
@@ -123,8 +128,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
             path.depth += 1u;
         }
         if ended {
-            // The length (path.depth vertices) into slot 0's flags word (bindings.wgsl).
-            light_vertices[base].normals.w = path.flags0 | (path.depth << PATH_LENGTH_SHIFT);
+            end_light_path(path);
             tracing = false;
         }
     }

@@ -235,7 +235,7 @@ pub fn pass_source(
 /// depth-8 path fit in one batch; without, the one next-event query. A batch of 8 where one
 /// query is all there is cost PT's connection pass a fifth of its time on lavapipe (198 ->
 /// 161 ms per iteration at 256²): the batch is a private array, zeroed per invocation.
-pub fn shadow_batch(connections: bool) -> u32 {
+fn shadow_batch(connections: bool) -> u32 {
     if connections { 8 } else { 1 }
 }
 

@@ -54,6 +54,11 @@ impl Algorithm {
     pub fn traces_light_subpaths(self) -> bool {
         self != Algorithm::Pt
     }
+
+    /// Whether eye and light subpaths are connected (the techniques s ≥ 2, t ≥ 2).
+    pub fn connects_subpaths(self) -> bool {
+        self == Algorithm::Bpt
+    }
 }
 
 /// The MIS heuristic (Veach 1997, §9.2).

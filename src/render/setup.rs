@@ -8,7 +8,6 @@ use web_time::Instant;
 
 use anyhow::{Result, bail};
 
-use super::Algorithm;
 use super::camera::set_camera;
 use super::counters::COUNTER_SLOTS;
 use super::renderer::RenderSettings;
@@ -330,7 +329,7 @@ pub(super) fn build_pipelines(
         strategies: settings.strategies != StrategyImages::Off,
         parts,
         traversal_stack,
-        connections: settings.algorithm == Algorithm::Bpt,
+        connections: settings.algorithm.connects_subpaths(),
     };
     let pipelines = PassPipelines::new(
         &ctx.device,

@@ -14,7 +14,13 @@ struct QuantizedNode {
     q_hi: vec4<u32>,
 }
 
-@group(0) @binding(0) var<uniform> params: FrameParams;
+// The per-wave parameters are a read-only storage buffer, not a uniform one. Mesa's lavapipe
+// (22.3) specialises a shader whose if or loop conditions read uniforms: on every bind it clones
+// the shader's NIR, substitutes the uniforms' values and, when that removes half the code,
+// compiles the copy, keeping each copy until the pipeline is destroyed. A pass then grew the
+// process by up to 1.2 MB per iteration (tests/gpu/memory.rs). Storage loads are never
+// substituted, and the parameters are read the same way (src/gpu/pipelines.rs).
+@group(0) @binding(0) var<storage, read> params: FrameParams;
 @group(0) @binding(1) var<storage, read> bvh_nodes: array<QuantizedNode>;
 // Three vec4 per triangle in BVH order: v0 (w = bitcast material), v1 (w = bitcast light
 // index or INVALID), v2 (w = the ray-offset scales, offset_scale_decode in intersect.wgsl).

@@ -33,10 +33,8 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
     var count = 0u;
     let base = local * params.max_depth;
     var rays = 0u;
-    // A ray that escapes to the background ends the path with a background vertex. It is
-    // written after the loop, not inside it before the `break`: that store inside the loop
-    // made lavapipe (Mesa 22.3) leak about 2 KB of host memory per escaped ray, 0.56 MB per
-    // iteration at 16² (tests/gpu/memory.rs).
+    // A ray that escapes to the background ends the path with a background vertex, written
+    // after the loop.
     var escaped = false;
 
     for (var depth = 1u; depth <= params.max_depth; depth += 1u) {

@@ -3,14 +3,15 @@
 //!
 //! WebGPU counts the storage buffers of a pipeline's layout against
 //! `maxStorageBuffersPerShaderStage`: 8 guaranteed, 10 in Chromium's SwiftShader, 32 on
-//! lavapipe. The two groups declare 16, but no pass uses more than 9 of them (the connection
-//! pass; 11 with the strategy images, which a browser does not offer). Binding 0 of group 0,
-//! the per-wave parameters with their dynamic offset, is in every pass's layout.
+//! lavapipe. The two groups declare 17, but no pass uses more than 10 of them (the connection
+//! pass; 12 with the strategy images, which a browser does not offer). Binding 0 of group 0,
+//! the per-wave parameters with their dynamic offset, is in every pass's layout; it is a
+//! read-only storage buffer (bindings.wgsl says why), so it counts.
 
 /// The bindings one pass's entry point uses, in increasing order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PassBindings {
-    /// Group 0 (the scene), always with binding 0 (the uniform parameters).
+    /// Group 0 (the scene), always with binding 0 (the per-wave parameters).
     pub scene: Vec<u32>,
     /// Group 1 (the path state).
     pub state: Vec<u32>,
@@ -54,9 +55,9 @@ impl PassBindings {
         Ok(bindings)
     }
 
-    /// Storage buffers in the pass's layout (group 0's binding 0 is a uniform buffer).
+    /// Storage buffers in the pass's layout, the parameters included.
     pub fn storage_buffers(&self) -> u32 {
-        (self.scene.len() - 1 + self.state.len()) as u32
+        (self.scene.len() + self.state.len()) as u32
     }
 }
 
@@ -128,7 +129,7 @@ mod tests {
             "{counts:?}"
         );
         let declared =
-            crate::gpu::pipelines::SCENE_BINDINGS + crate::gpu::pipelines::STATE_BINDINGS;
+            1 + crate::gpu::pipelines::SCENE_BINDINGS + crate::gpu::pipelines::STATE_BINDINGS;
         assert!(
             connect.storage_buffers() < declared,
             "{counts:?} of {declared}"
@@ -136,8 +137,9 @@ mod tests {
     }
 
     /// Chromium's WebGPU (SwiftShader) allows 10 storage buffers per stage, and the page
-    /// renders with fixed-point splats and without strategy images: every pass fits, with a
-    /// binding to spare for a split array.
+    /// renders with fixed-point splats and without strategy images: every pass fits, the
+    /// connection pass exactly, so a scene whose arrays must be split is refused there
+    /// (scene_buffers.rs names the limit).
     #[test]
     fn every_pass_fits_a_browsers_storage_buffer_limit() {
         let counts: Vec<(&str, u32)> = Pass::ALL
@@ -149,7 +151,7 @@ mod tests {
                 )
             })
             .collect();
-        assert!(counts.iter().all(|&(_, n)| n <= 9), "{counts:?}");
+        assert!(counts.iter().all(|&(_, n)| n <= 10), "{counts:?}");
     }
 
     #[test]

@@ -41,8 +41,8 @@ pub struct KernelConfig {
     pub connections: bool,
 }
 
-/// Storage buffers in group 0 (the scene) and group 1 (the path state, bindings.wgsl), not
-/// counting the parts of split scene arrays (binding_parts.rs).
+/// Storage buffers in group 0 (the scene, besides binding 0's parameters) and group 1 (the
+/// path state, bindings.wgsl), not counting the parts of split scene arrays (binding_parts.rs).
 pub const SCENE_BINDINGS: u32 = 5;
 pub const STATE_BINDINGS: u32 = 11;
 
@@ -60,7 +60,7 @@ pub fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntr
     }
 }
 
-/// The layout entries of group 0 (`scene`: binding 0 is the uniform parameters) and group 1
+/// The layout entries of group 0 (`scene`: binding 0 is the per-wave parameters) and group 1
 /// (`state`) for these bindings.
 fn layout_entries(
     params_size: u64,
@@ -71,7 +71,7 @@ fn layout_entries(
         binding: 0,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
             has_dynamic_offset: true,
             min_binding_size: wgpu::BufferSize::new(params_size),
         },
@@ -181,7 +181,7 @@ impl PassPipelines {
             .chain(config.parts.extra_binding_numbers())
             .collect();
         let all_state: Vec<u32> = (0..STATE_BINDINGS).collect();
-        let full = (all_scene.len() as u32 - 1 + STATE_BINDINGS <= limit).then(|| {
+        let full = (all_scene.len() as u32 + STATE_BINDINGS <= limit).then(|| {
             layouts(
                 device,
                 &layout_entries(params_size, &all_scene, &all_state),

@@ -287,7 +287,8 @@ impl StateBuffers {
     }
 }
 
-/// The frame-parameter uniform buffer: one slot per wave (dynamic offsets).
+/// The frame-parameter buffer (read-only storage, bindings.wgsl says why): one slot per wave
+/// (dynamic offsets).
 pub(super) struct ParamsBuffer {
     pub buffer: wgpu::Buffer,
     pub size: u64,
@@ -297,11 +298,11 @@ pub(super) struct ParamsBuffer {
 impl ParamsBuffer {
     pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, slots: u32) -> ParamsBuffer {
         let size = size_of::<FrameParams>() as u64;
-        let stride = size.next_multiple_of(limits.min_uniform_buffer_offset_alignment as u64);
+        let stride = size.next_multiple_of(limits.min_storage_buffer_offset_alignment as u64);
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame params"),
             size: stride * slots as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         ParamsBuffer {

@@ -1,5 +1,5 @@
 //! The page's start: checks for WebGPU, opens eframe on the canvas with a device that has the
-//! adapter's own limits (the passes need up to 9 storage buffers per stage, one more than the
+//! adapter's own limits (the passes need up to 10 storage buffers per stage, two more than the
 //! default 8 a page gets unless it asks), and shows what went wrong in the page when
 //! anything does.
 

@@ -75,16 +75,16 @@ fn growth(scene: &Scene, algorithm: Algorithm, depth: u32, stepped: bool) -> f64
     resident_mb() - before
 }
 
-/// The measurement itself, run alone by the tests below; `BIDIR_MEMORY_PROBE=known` picks
-/// the known failure's scenario instead of the regular ones.
+/// The measurement itself, run alone by `rendering_does_not_grow_the_process`.
 #[test]
 #[ignore = "run alone in its own process by rendering_does_not_grow_the_process"]
 fn memory_probe() {
-    let known = std::env::var("BIDIR_MEMORY_PROBE").is_ok_and(|v| v == "known");
     let cornell = bidir::scene::builtin::default_scene(&LoadOptions::default()).unwrap();
     let sky = stripes_before_a_sky();
-    // Warm the allocator and the driver up before the first measurement.
+    // Warm the allocator and the driver up before the first measurement: the first sky PT
+    // renderer's 200 iterations moved by 1 to 5 MB, a thousand by 3 (a one-time cost).
     growth(&cornell, Algorithm::Bpt, 4, false);
+    growth(&sky, Algorithm::Pt, 1, false);
     // Every triangle emits and nothing scatters, as in tests/gpu/splats.rs.
     let glow = scenes::material(BsdfKind::Lambert, Vec3::ZERO, Vec3::ONE);
     let outside = scenes::build(
@@ -93,13 +93,6 @@ fn memory_probe() {
         scenes::camera(Vec3::new(0.1, 0.05, 4.0), Vec3::new(0.0, 0.0, -1.0), 1.2),
         None,
     );
-    let known_scenarios = [(
-        "outside a glowing sphere, LT depth 1",
-        &outside,
-        Algorithm::Lt,
-        1,
-        false,
-    )];
     let scenarios = [
         ("sky PT depth 1", &sky, Algorithm::Pt, 1, false),
         ("sky BPT depth 4", &sky, Algorithm::Bpt, 4, false),
@@ -113,16 +106,30 @@ fn memory_probe() {
             8,
             true,
         ),
+        (
+            "outside a glowing sphere, LT depth 1",
+            &outside,
+            Algorithm::Lt,
+            1,
+            false,
+        ),
     ];
-    let list: &[_] = if known { &known_scenarios } else { &scenarios };
-    for &(name, scene, algorithm, depth, stepped) in list {
+    for &(name, scene, algorithm, depth, stepped) in &scenarios {
         let mb = growth(scene, algorithm, depth, stepped);
         println!("memory probe: {name}: {mb:+.2} MB");
     }
 }
 
-/// Runs the probe alone and checks each scenario's growth.
-fn assert_probe_flat(which: &str, scenarios: usize) {
+/// Sky and Cornell box scenes, PT, LT and BPT, whole iterations and chunks, and light tracing
+/// a scene whose every triangle emits. Each of them has grown on lavapipe (Mesa 22.3), by up to
+/// 1.2 MB per iteration at 16²: lavapipe specialises a shader on the values of the uniforms its
+/// branches read, anew on every bind, and keeps every copy (bindings.wgsl). The per-wave
+/// parameters are a storage buffer for that reason; before, the sky scene grew until the eye
+/// pass wrote the escaped ray's vertex after its loop, and the glowing sphere's splat pass grew
+/// by 0.46 MB per iteration (issue 6, then a known failure).
+#[test]
+#[cfg(target_os = "linux")]
+fn rendering_does_not_grow_the_process() {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "memory::memory_probe",
@@ -130,7 +137,6 @@ fn assert_probe_flat(which: &str, scenarios: usize) {
             "--ignored",
             "--nocapture",
         ])
-        .env("BIDIR_MEMORY_PROBE", which)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -143,7 +149,7 @@ fn assert_probe_flat(which: &str, scenarios: usize) {
         .lines()
         .filter_map(|l| l.strip_prefix("memory probe: "))
         .collect();
-    assert_eq!(lines.len(), scenarios, "probe output: {stdout}");
+    assert_eq!(lines.len(), 7, "probe output: {stdout}");
     for line in lines {
         eprintln!("{line} over {ITERATIONS} iterations");
         let (name, mb) = line.rsplit_once(": ").unwrap();
@@ -153,29 +159,4 @@ fn assert_probe_flat(which: &str, scenarios: usize) {
             "{name}: the process grew by {mb:.2} MB over {ITERATIONS} iterations"
         );
     }
-}
-
-/// Sky and Cornell box scenes, PT, LT and BPT, whole iterations and chunks. The sky scene
-/// grew by 0.56 MB per iteration on lavapipe until the eye pass stopped writing the escaped
-/// ray's vertex inside its loop (`pass_trace_eye_subpaths.wgsl`).
-#[test]
-#[cfg(target_os = "linux")]
-fn rendering_does_not_grow_the_process() {
-    assert_probe_flat("regular", 6);
-}
-
-/// KNOWN FAILURE on lavapipe (Mesa 22.3.6), ignored so CI stays green; run it with
-/// `cargo test --release --test gpu -- --ignored known_failure_lavapipe`. Light tracing a
-/// scene whose every triangle emits (a sphere, seen from outside) grows by about 0.46 MB per
-/// iteration at 16². heaptrack puts it in malloc calls inside libvulkan_lvp.so made from
-/// llvmpipe's JIT-compiled code, never freed. It is the splat pass's dispatch: with the light
-/// and resolve passes not dispatched, so that every splat invocation returns at its first
-/// bounds check, the growth stays the same; not dispatching the splat pass, or a compile-time
-/// `return` at its top, removes it. The same dispatch on the Cornell box does not grow, so it
-/// depends on the scene's buffers, not on the work the pass does. Cause not found.
-#[test]
-#[cfg(target_os = "linux")]
-#[ignore = "known failure: a lavapipe leak in the splat pass of emitter-only scenes (issue 6)"]
-fn known_failure_lavapipe_leaks_in_the_splat_pass_of_an_emitter_only_scene() {
-    assert_probe_flat("known", 1);
 }

@@ -230,11 +230,10 @@ fn upload_splits_each_array_into_parts_of_at_most_the_binding_limit() {
     }
 }
 
-/// A device that allows 9 storage buffers per shader stage (one less than Chromium's
-/// SwiftShader, one more than WebGPU's default), fewer than the 16 the two groups declare but
-/// as many as the busiest pass reads: each pass's layout holds only its own bindings, so the
-/// image is the same bit for bit. With 8 the connection pass does not fit, and the error
-/// names it.
+/// A device that allows 10 storage buffers per shader stage (as Chromium's SwiftShader, two
+/// more than WebGPU's default), fewer than the 17 the two groups declare but as many as the
+/// busiest pass reads: each pass's layout holds only its own bindings, so the image is the
+/// same bit for bit. With 9 the connection pass does not fit, and the error names it.
 #[test]
 fn each_pass_binds_only_what_it_reads() {
     let scene = default_scene(&LoadOptions::default()).unwrap();
@@ -247,14 +246,14 @@ fn each_pass_binds_only_what_it_reads() {
             .unwrap()
     };
     let (whole, _) = render(ctx(), &scene);
-    let (nine, r) = render(&limited(9), &scene);
+    let (ten, r) = render(&limited(10), &scene);
     assert!(
         r.scene_bindings().is_err(),
-        "the 16-binding layouts need more than 9"
+        "the 17-binding layouts need more than 10"
     );
     let differ = whole
         .iter()
-        .zip(&nine)
+        .zip(&ten)
         .filter(|(x, y)| x.map(f32::to_bits) != y.map(f32::to_bits))
         .count();
     assert_eq!(differ, 0, "{differ} pixels differ with per-pass layouts");
@@ -263,11 +262,11 @@ fn each_pass_binds_only_what_it_reads() {
         height: 8,
         ..Default::default()
     };
-    let e = match Renderer::new(&limited(8), &scene, settings) {
-        Ok(_) => panic!("the connection pass reads 9 storage buffers, over 8"),
+    let e = match Renderer::new(&limited(9), &scene, settings) {
+        Ok(_) => panic!("the connection pass reads 10 storage buffers, over 9"),
         Err(e) => format!("{e:#}"),
     };
-    for w in ["connect_eye_vertices 9", "of 8"] {
+    for w in ["connect_eye_vertices 10", "of 9"] {
         assert!(e.contains(w), "'{w}' missing: {e}");
     }
 }

@@ -1,108 +1,18 @@
-// Pass "connect_eye_vertices": one invocation per (pixel, eye vertex). It evaluates every
-// technique whose last eye vertex is this one, and writes their MIS-weighted sum to
-// contributions. For an eye vertex at depth k (t = k + 1 vertices with the camera):
-//   s = 0: the eye subpath itself reached an emitter (or escaped to the background);
-//   s = 1: next-event estimation, a fresh light sample connected to the vertex;
-//   s ≥ 2: BPT only, a connection to light vertex s − 1 of the light subpath paired with
-//          this pixel, with a shadow ray, for every s with k + s ≤ max_depth.
-// t = 1 is the splat pass's job. PT evaluates s ∈ {0, 1} with the same weights minus the
-// techniques it lacks (mis.wgsl `connections`).
-// Each technique with a shadow ray first becomes a ShadowQuery, held in a batch of up to
+// Pass "connect_eye_vertices" (BPT only): one invocation per (pixel, eye vertex). It adds the
+// techniques with s ≥ 2 whose last eye vertex is this one to what the eye pass left in
+// contributions (s = 0 and s = 1, direct_techniques.wgsl): for an eye vertex at depth k
+// (t = k + 1 vertices with the camera), a connection to light vertex s − 1 of the light
+// subpath paired with this pixel, with a shadow ray, for every s with k + s ≤ max_depth.
+// t = 1 is the splat pass's job.
+// Each connection with a shadow ray first becomes a ShadowQuery, held in a batch of up to
 // SHADOW_BATCH. The workgroup then traces all its batches together, packed into its first
 // lanes (shadow_ray_queue.wgsl), and each invocation adds its unoccluded techniques; a path
 // longer than one batch takes further rounds. Batching took BPT's connection pass 15-20%
 // below tracing inside each technique, and packing the batches 15% below that.
 
-// s = 0 at eye vertex v at depth `depth`: the unweighted estimate and its MIS weight.
-struct EmitterHit {
-    radiance: vec3<f32>,
-    weight: f32,
-}
-
-fn emitter_hit(v: PathVertex, depth: u32) -> EmitterHit {
-    let tri = bitcast<u32>(v.position.w);
-    let beta = v.throughput.rgb;
-    let h = params.mis_heuristic;
-    let connections = params.algorithm == ALGORITHM_BPT;
-    if tri == INVALID {
-        // No technique splats the background itself, so a directly seen background has weight 1.
-        // v.position.xyz is the escape direction.
-        let dir = v.position.xyz;
-        var w = 1.0;
-        if depth > 1u {
-            w = mis_weight_emitter_hit(vertex_mis_state(v), background_light_pdf(dir), background_emission_pdf_w(dir), connections, h);
-        }
-        return EmitterHit(beta * background_radiance(dir), w);
-    }
-    let material = triangle_material(tri);
-    if max3(packed_material(material).emission.rgb) <= 0.0 {
-        return EmitterHit(vec3<f32>(0.0), 0.0);
-    }
-    let ng = oct_decode(v.normals.y);
-    let cos_l = dot(v.wo.xyz, ng);
-    if cos_l <= 0.0 && !material_double_sided(material) {
-        return EmitterHit(vec3<f32>(0.0), 0.0);
-    }
-    let light = bitcast<u32>(tri_geometry_at(3u * tri + 1u).w);
-    var w = 1.0;
-    if HAS_AREA_LIGHTS && light != INVALID {
-        let direct_pdf_a = area_light_pdf_a(light);
-        let emission_pdf_w = direct_pdf_a * area_emission_pdf_dir(load_light(light).double_sided, cos_l);
-        w = mis_weight_emitter_hit(vertex_mis_state(v), direct_pdf_a, emission_pdf_w, connections, h);
-    }
-    return EmitterHit(beta * emission_at(material, tri, vertex_barycentrics(v)), w);
-}
-
-// A technique's shadow ray (org towards dir, hits in (0, t_max)) and what it adds to the
-// pixel when the ray is unoccluded: MIS-weighted and not (for the strategy images). s = 0
-// where there is no ray to trace.
-struct ShadowQuery {
-    org: vec3<f32>,
-    t_max: f32,
-    dir: vec3<f32>,
-    s: u32,
-    weighted: vec3<f32>,
-    unweighted: vec3<f32>,
-}
-
-const NO_QUERY = ShadowQuery(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0u, vec3<f32>(0.0), vec3<f32>(0.0));
-
-// SHADOW_BATCH, the shadow queries held before they are traced, is declared before this
-// module by src/gpu/shaders.rs: 8 for BPT, 1 for PT (shadow_batch says why).
-
-// s = 1: next-event estimation at eye vertex v. `b` is v's BSDF (vertex_bsdf), evaluated
-// once per eye vertex for all its techniques: with textures it is the costly part.
-fn next_event_query(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>) -> ShadowQuery {
-    let ls = sample_light(b.p, rng_3d(rng));
-    if ls.pdf <= 0.0 || max3(ls.li) <= 0.0 {
-        return NO_QUERY;
-    }
-    // On wo's geometric side, or across the surface for a transmitting BSDF.
-    let cos_g = dot(ls.wi, b.ng) * b.side;
-    let wi_l = to_local(b.frame, ls.wi);
-    if !connectable_direction(b, cos_g, wi_l.z) {
-        return NO_QUERY;
-    }
-    let wo_l = to_local(b.frame, b.wo);
-    let f = bsdf_eval_cos(b.m, wo_l, wi_l, b.front, MODE_RADIANCE);
-    if max3(f) <= 0.0 {
-        return NO_QUERY;
-    }
-    var bsdf_pdf_w = 0.0;
-    if !ls.is_delta {
-        bsdf_pdf_w = bsdf_pdf(b.m, wo_l, wi_l, b.front);
-    }
-    let w = mis_weight_light_sample(vertex_mis_state(v), bsdf_pdf_w, ls.pdf, ls.emission_pdf_ratio * abs(cos_g),
-        bsdf_pdf(b.m, wi_l, wo_l, b.front), params.algorithm == ALGORITHM_BPT, params.mis_heuristic);
-    let unweighted = v.throughput.rgb * f * ls.li / ls.pdf;
-    let org = offset_ray_origin(b.p, connection_offset_normal(b, cos_g), b.offset_scale);
-    if ls.dist >= F32_MAX {
-        return ShadowQuery(org, F32_MAX, ls.wi, 1u, unweighted * w, unweighted);
-    }
-    let d = ls.target_p - org;
-    let dist = length(d);
-    return ShadowQuery(org, dist, d / dist, 1u, unweighted * w, unweighted);
-}
+// Shadow queries held before they are traced: the connections of an eye vertex at depth 1
+// of a depth-8 path fit in one batch.
+const SHADOW_BATCH: u32 = 8u;
 
 // Russian roulette on a connection before its shadow ray. A connection worth less than this
 // share of the pixel's running mean (luminance, MIS weight included) survives with
@@ -197,11 +107,7 @@ fn connect_eye_vertices(
     var connectable = false;
     if on_path {
         v = eye_vertices[index];
-        let hit = emitter_hit(v, depth);
-        radiance = hit.radiance * hit.weight;
-        if max3(hit.radiance) > 0.0 {
-            record_strategy(pixel, 0u, t, radiance, hit.radiance);
-        }
+        radiance = contributions[index].rgb;
         connectable = bitcast<u32>(v.position.w) != INVALID && (v.normals.w & VERTEX_CONNECTABLE) != 0u;
     }
     var queries: array<ShadowQuery, SHADOW_BATCH>;
@@ -212,12 +118,7 @@ fn connect_eye_vertices(
     var u0 = 0.0;
     if connectable {
         b = vertex_bsdf(v);
-        if depth < params.max_depth {
-            var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
-            queries[0] = next_event_query(v, b, &rng);
-            n = select(0u, 1u, queries[0].s != 0u);
-        }
-        if params.algorithm == ALGORITHM_BPT && params.light_path_count > 0u {
+        if params.light_path_count > 0u {
             let light_path = local % params.light_path_count;
             lbase = light_path * params.max_depth;
             // Light slot j holds s = j + 1 vertices; the path has depth + j + 1 ≤ max_depth segments.
@@ -279,8 +180,6 @@ fn connect_eye_vertices(
     }
     if on_path {
         contributions[index] = vec4<f32>(radiance, 0.0);
-    } else if local < params.pixel_count {
-        contributions[index] = vec4<f32>(0.0);
     }
     if shadow_rays > 0u {
         atomicAdd(&counters[COUNTER_RAYS_CONNECT], shadow_rays);

@@ -10,7 +10,9 @@ fn sum_eye_contributions(@builtin(global_invocation_id) gid: vec3<u32>, @builtin
     }
     var sample = vec3<f32>(0.0);
     let base = local * params.max_depth;
-    for (var k = 0u; k < params.max_depth; k += 1u) {
+    // Slots past the subpath's end hold an earlier iteration's values.
+    let length = eye_path_length(local);
+    for (var k = 0u; k < length; k += 1u) {
         sample += contributions[base + k].rgb;
     }
     if !is_finite3(sample) {

@@ -9,8 +9,7 @@
 // the longest subpath of their batch (path regeneration). Which lane traces a subpath does
 // not change it: its random numbers come from its index. A counter claimed with atomicAdd
 // would balance better, but on lavapipe (Mesa 22.3) claims made in divergent control flow
-// were lost (8168 of 8192 in a test). The eye pass keeps one path per lane: the same loop
-// there grew lavapipe's process by about 1 MB per iteration (tests/gpu/memory.rs).
+// were lost (8168 of 8192 in a test). The eye pass does the same (EYE_PATHS_PER_LANE).
 
 // A light subpath in flight: its state between bounces.
 struct LightPath {

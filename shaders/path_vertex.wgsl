@@ -28,14 +28,16 @@ fn vertex_material(v: PathVertex) -> Material {
     return shading_material(triangle_material(tri), tri, vertex_barycentrics(v));
 }
 
-fn vertex_bsdf(v: PathVertex) -> VertexBsdf {
-    let ng = oct_decode(v.normals.y);
-    let ns = oct_decode(v.normals.x);
-    let wo = v.wo.xyz;
+// The BSDF of material m at p, seen from wo.
+fn surface_bsdf(m: Material, p: vec3<f32>, ns: vec3<f32>, ng: vec3<f32>, wo: vec3<f32>, offset_scale: vec3<f32>) -> VertexBsdf {
     let front = dot(wo, ng) > 0.0;
     let side = select(-1.0, 1.0, front);
+    return VertexBsdf(m, p, ns, ng, wo, front, side, frame_from_normal(side * ns), offset_scale);
+}
+
+fn vertex_bsdf(v: PathVertex) -> VertexBsdf {
     let tri = bitcast<u32>(v.position.w);
-    return VertexBsdf(vertex_material(v), v.position.xyz, ns, ng, wo, front, side, frame_from_normal(side * ns),
+    return surface_bsdf(vertex_material(v), v.position.xyz, oct_decode(v.normals.x), oct_decode(v.normals.y), v.wo.xyz,
         triangle_offset_scale(tri));
 }
 

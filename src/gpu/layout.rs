@@ -138,7 +138,6 @@ mod tests {
             true,
             &Default::default(),
             crate::scene::bvh_wide::TRAVERSAL_STACK,
-            true,
         );
         check(
             "PackedMaterial",

@@ -77,7 +77,6 @@ pub fn busiest_pass_storage_buffers() -> u32 {
                     true,
                     &BindingParts::default(),
                     crate::scene::bvh_wide::TRAVERSAL_STACK,
-                    true,
                 );
                 PassBindings::of(&src, pass.entry_point())
                     .expect("the passes' WGSL validates")
@@ -101,7 +100,6 @@ mod tests {
             false,
             parts,
             crate::scene::bvh_wide::TRAVERSAL_STACK,
-            true,
         );
         PassBindings::of(&src, pass.entry_point()).unwrap()
     }

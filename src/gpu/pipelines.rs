@@ -37,8 +37,6 @@ pub struct KernelConfig {
     pub parts: BindingParts,
     /// The traversal stack's entries (`WideBvh::traversal_stack`).
     pub traversal_stack: u32,
-    /// Eye and light subpaths are connected (BPT): see `shaders::pass_source`.
-    pub connections: bool,
 }
 
 /// Storage buffers in group 0 (the scene, besides binding 0's parameters) and group 1 (the
@@ -125,7 +123,6 @@ impl PassPipelines {
                     config.strategies,
                     &config.parts,
                     config.traversal_stack,
-                    config.connections,
                 );
                 let bindings = PassBindings::of(&src, pass.entry_point())
                     .map_err(|e| anyhow::anyhow!("{}: {e}", pass.entry_point()))?;

@@ -20,6 +20,7 @@ pub mod modules {
     pub const LIGHTS: &str = include_str!("../../shaders/lights.wgsl");
     pub const CAMERA: &str = include_str!("../../shaders/camera.wgsl");
     pub const PATH_VERTEX: &str = include_str!("../../shaders/path_vertex.wgsl");
+    pub const DIRECT_TECHNIQUES: &str = include_str!("../../shaders/direct_techniques.wgsl");
     pub const SPLAT_FLOAT: &str = include_str!("../../shaders/splat_float.wgsl");
     pub const SPLAT_FIXED: &str = include_str!("../../shaders/splat_fixed.wgsl");
     pub const SHADOW_RAY_QUEUE: &str = include_str!("../../shaders/shadow_ray_queue.wgsl");
@@ -145,7 +146,13 @@ impl Pass {
                 BINDINGS,
                 SCENE,
                 TEXTURES,
+                ENVIRONMENT,
+                LIGHTS,
                 CAMERA,
+                PATH_VERTEX,
+                SPLAT_SLOT,
+                STRATEGIES_SLOT,
+                DIRECT_TECHNIQUES,
                 PASS_TRACE_EYE_SUBPATHS,
             ],
             Pass::ConnectEyeVertices => &[
@@ -164,6 +171,7 @@ impl Pass {
                 PATH_VERTEX,
                 SPLAT_SLOT,
                 STRATEGIES_SLOT,
+                DIRECT_TECHNIQUES,
                 SHADOW_RAY_QUEUE,
                 PASS_CONNECT_EYE_VERTICES,
             ],
@@ -200,16 +208,12 @@ impl Pass {
 /// The full WGSL source of a pass, with the given splat module, and with the strategy-image
 /// bookkeeping only when `strategies` is on.
 /// The scene arrays' accessors follow bindings.wgsl, for the way `parts` cuts the arrays.
-/// `connections`: the renderer connects eye and light subpaths (BPT), so the connection
-/// pass holds a batch of shadow queries per eye vertex; without them (PT) it holds its one
-/// next-event query alone ([`shadow_batch`]).
 pub fn pass_source(
     pass: Pass,
     splat: SplatMode,
     strategies: bool,
     parts: &BindingParts,
     traversal_stack: u32,
-    connections: bool,
 ) -> String {
     let accessors = parts.wgsl();
     pass.modules()
@@ -220,23 +224,10 @@ pub fn pass_source(
             STRATEGIES_SLOT => STRATEGIES_OFF.to_string(),
             BINDINGS => format!("{BINDINGS}\n{accessors}"),
             SCENE => scene_module(traversal_stack),
-            PASS_CONNECT_EYE_VERTICES => format!(
-                "const SHADOW_BATCH: u32 = {}u;\n{PASS_CONNECT_EYE_VERTICES}",
-                shadow_batch(connections)
-            ),
             _ => m.to_string(),
         })
         .collect::<Vec<_>>()
         .join("\n")
-}
-
-/// The shadow queries the connection pass holds per eye vertex before they are traced: with
-/// connections, next-event estimation and the connections of an eye vertex at depth 1 of a
-/// depth-8 path fit in one batch; without, the one next-event query. A batch of 8 where one
-/// query is all there is cost PT's connection pass a fifth of its time on lavapipe (198 ->
-/// 161 ms per iteration at 256²): the batch is a private array, zeroed per invocation.
-fn shadow_batch(connections: bool) -> u32 {
-    if connections { 8 } else { 1 }
 }
 
 /// The pure modules (no bindings), for shader unit tests.
@@ -310,7 +301,7 @@ mod tests {
                     [(p, m, st, BindingParts::default()), (p, m, st, split)]
                 })
         }) {
-            let src = pass_source(pass, splat, strategies, &parts, TRAVERSAL_STACK, true);
+            let src = pass_source(pass, splat, strategies, &parts, TRAVERSAL_STACK);
             let module = validated_module(
                 &src,
                 naga::valid::Capabilities::default()

@@ -8,6 +8,12 @@ use crate::gpu::pipelines::dispatch_size;
 use crate::gpu::shaders::Pass;
 use anyhow::Result;
 
+/// Eye subpaths each invocation of the eye pass traces, one after another (lane i takes the
+/// wave's pixels i, i + n, i + 2n, … for n invocations): a lane whose path ends starts its
+/// next one instead of idling until the longest path of its SIMD batch ends. 2 to 32 measured
+/// alike on lavapipe (PT +11% over one path per lane); 4 keeps a 256² wave at 16 k
+/// invocations, enough to fill a GPU.
+const EYE_PATHS_PER_LANE: u32 = 4;
 /// Light subpaths each invocation of the light pass traces, one after another (lane i of n
 /// takes the wave's subpaths i, i + n, …): a lane whose subpath ends starts its next one
 /// instead of idling, masked, until the longest subpath of its SIMD batch ends (path
@@ -89,17 +95,17 @@ impl Renderer {
             (
                 Pass::TraceEyeSubpaths,
                 algorithm.traces_eye_subpaths(),
-                w.pixels,
+                w.pixels.div_ceil(EYE_PATHS_PER_LANE),
             ),
             (
                 Pass::ConnectEyeVertices,
-                algorithm.traces_eye_subpaths(),
+                algorithm.connects_subpaths(),
                 w.pixels * depth,
             ),
             (Pass::SplatLightVertices, self.run_splats, w.lights * depth),
             (
                 Pass::SumEyeContributions,
-                algorithm.traces_eye_subpaths(),
+                algorithm.connects_subpaths(),
                 w.pixels,
             ),
         ];

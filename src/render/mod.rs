@@ -55,7 +55,8 @@ impl Algorithm {
         self != Algorithm::Pt
     }
 
-    /// Whether eye and light subpaths are connected (the techniques s ≥ 2, t ≥ 2).
+    /// Whether the connection and sum passes run: the techniques s ≥ 2, t ≥ 2 (s = 0 and
+    /// s = 1 are evaluated in the eye pass, which for PT completes the sample).
     pub fn connects_subpaths(self) -> bool {
         self == Algorithm::Bpt
     }

@@ -330,7 +330,6 @@ pub(super) fn build_pipelines(
         strategies: settings.strategies != StrategyImages::Off,
         parts,
         traversal_stack,
-        connections: settings.algorithm.connects_subpaths(),
     };
     let pipelines = PassPipelines::new(
         &ctx.device,

@@ -107,9 +107,9 @@ mod tests {
     #[test]
     fn each_pass_names_the_bindings_it_reads() {
         let sum = bindings(Pass::SumEyeContributions, &BindingParts::default());
-        // contributions, counters, eye_image.
+        // eye_vertices (the subpath's length), contributions, counters, eye_image.
         assert_eq!(sum.scene, [0]);
-        assert_eq!(sum.state, [1, 3, 5]);
+        assert_eq!(sum.state, [0, 1, 3, 5]);
         let eye = bindings(Pass::TraceEyeSubpaths, &BindingParts::default());
         assert!(eye.scene.contains(&1) && eye.scene.contains(&2), "{eye:?}");
         assert!(

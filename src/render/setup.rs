@@ -171,7 +171,14 @@ pub(super) fn plan_memory(
         0
     };
     let vertex_bytes = settings.max_depth as u64 * size_of::<PathVertex>() as u64;
-    let Some(waves) = plan_waves(pixels, light_paths, vertex_bytes, binding_limit) else {
+    let stores_eye_vertices = settings.algorithm.connects_subpaths();
+    let Some(waves) = plan_waves(
+        pixels,
+        light_paths,
+        vertex_bytes,
+        binding_limit,
+        stores_eye_vertices,
+    ) else {
         bail!(
             "--max-depth {} does not fit one subpath in a storage binding",
             settings.max_depth
@@ -256,8 +263,9 @@ impl StateBuffers {
             })
         };
         let depth = settings.max_depth as u64;
-        // Buffers only for the subpaths the algorithm traces (LT has no eye subpaths).
-        let eye_pixels = if settings.algorithm.traces_eye_subpaths() {
+        // Buffers only for the subpaths the algorithm stores: BPT's eye subpaths (PT evaluates
+        // its own as it traces them, LT has none) and the light subpaths of LT and BPT.
+        let eye_pixels = if settings.algorithm.connects_subpaths() {
             plan.wave_pixels
         } else {
             0
@@ -546,9 +554,12 @@ mod tests {
                 plan.splat_bytes.iter().sum::<u64>(),
                 3840 * 2160 * splat.entry_bytes()
             );
-            assert!(
+            // PT stores no subpath vertices, so its image is one wave.
+            assert_eq!(
                 plan.waves.len() > 1,
-                "{algo:?}: the subpaths need waves at 4K"
+                algo != Algorithm::Pt,
+                "{algo:?}: {} waves at 4K",
+                plan.waves.len()
             );
         }
     }

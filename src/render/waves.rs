@@ -12,16 +12,29 @@ pub struct Wave {
 }
 
 /// Splits `pixels` pixels and `lights` light subpaths into waves whose vertex buffers fit
-/// `per_path_bytes`·count ≤ `limit`; pixel waves are multiples of 64.
-pub fn plan_waves(pixels: u64, lights: u64, per_path_bytes: u64, limit: u64) -> Option<Vec<Wave>> {
+/// `per_path_bytes`·count ≤ `limit`; pixel waves are multiples of 64. Only BPT stores its
+/// eye subpaths (`eye_vertices`): PT evaluates them as it traces them, so without
+/// `stores_eye_vertices` the pixels need no vertex buffer and only the light subpaths bound
+/// the waves.
+pub fn plan_waves(
+    pixels: u64,
+    lights: u64,
+    per_path_bytes: u64,
+    limit: u64,
+    stores_eye_vertices: bool,
+) -> Option<Vec<Wave>> {
     let max_paths = limit / per_path_bytes;
-    let max_pixels = max_paths / 64 * 64;
-    if max_pixels == 0 {
+    let max_pixels = if stores_eye_vertices {
+        max_paths / 64 * 64
+    } else {
+        pixels.next_multiple_of(64)
+    };
+    if max_pixels == 0 || (lights > 0 && max_paths == 0) {
         return None;
     }
     let n = pixels
         .div_ceil(max_pixels)
-        .max(lights.div_ceil(max_paths))
+        .max(lights.div_ceil(max_paths.max(1)))
         .max(1);
     let wave_pixels = pixels.div_ceil(n).next_multiple_of(64).min(max_pixels);
     let waves: Vec<Wave> = (0..pixels)
@@ -144,9 +157,30 @@ mod tests {
 
     #[test]
     fn one_wave_when_everything_fits() {
-        let w = plan_waves(256 * 256, 256 * 256, 8 * 64, 128 << 20).unwrap();
+        let w = plan_waves(256 * 256, 256 * 256, 8 * 64, 128 << 20, true).unwrap();
         assert_eq!(w.len(), 1);
         check_cover(&w, 256 * 256, 256 * 256);
+    }
+
+    /// PT at 4K stores no subpath, so it needs no waves, however deep its paths; BPT does.
+    #[test]
+    fn pixels_without_stored_eye_vertices_need_no_waves() {
+        let pixels = 3840 * 2160;
+        for per_path in [8 * 64, 100 * 64, 1 << 30] {
+            let w = plan_waves(pixels, 0, per_path, 128 << 20, false).unwrap();
+            assert_eq!(w.len(), 1);
+            check_cover(&w, pixels, 0);
+        }
+        assert!(
+            plan_waves(pixels, pixels, 8 * 64, 128 << 20, true)
+                .unwrap()
+                .len()
+                > 1
+        );
+        // LT's light subpaths still split the image, in proportion.
+        let lt = plan_waves(pixels, pixels, 8 * 64, 128 << 20, false).unwrap();
+        assert!(lt.len() > 1);
+        check_cover(&lt, pixels, pixels);
     }
 
     #[test]
@@ -159,7 +193,7 @@ mod tests {
             (1000 * 999, 0),
             (4096, 7),
         ] {
-            let w = plan_waves(pixels, lights, per_path, limit).unwrap();
+            let w = plan_waves(pixels, lights, per_path, limit, true).unwrap();
             check_cover(&w, pixels, lights);
             for wave in &w {
                 assert!(wave.pixels as u64 * per_path <= limit);
@@ -170,6 +204,8 @@ mod tests {
 
     #[test]
     fn no_plan_when_one_path_does_not_fit() {
-        assert!(plan_waves(64, 64, 1 << 20, 1 << 10).is_none());
+        assert!(plan_waves(64, 64, 1 << 20, 1 << 10, true).is_none());
+        assert!(plan_waves(64, 64, 1 << 20, 1 << 10, false).is_none());
+        assert!(plan_waves(64, 0, 1 << 20, 1 << 10, false).is_some());
     }
 }

@@ -2,8 +2,8 @@
 //! pipelines, and records one iteration as a list of passes:
 //!
 //! 1. `trace_light_subpaths`  — light subpaths → light-vertex buffer            (LT, BPT)
-//! 2. `trace_eye_subpaths`    — eye subpaths with s = 0 and s = 1 at each vertex:
-//!                              PT's whole sample, or BPT's eye-vertex buffer    (PT, BPT)
+//! 2. `trace_eye_subpaths`    — eye subpaths, s = 0 and s = 1 at each vertex: PT's
+//!    whole sample, or BPT's eye-vertex buffer                                   (PT, BPT)
 //! 3. `connect_eye_vertices`  — every (s,t) with s ≥ 2, t ≥ 2 at each eye vertex (BPT)
 //! 4. `splat_light_vertices`  — t = 1: light vertices → camera → atomic splats  (LT, BPT)
 //! 5. `sum_eye_contributions` — per-vertex contributions → this iteration's eye image (BPT)

@@ -21,7 +21,7 @@ work=target/side-by-side
 mkdir -p "$work"
 if [ ! -x "$work/bidir-$rev" ]; then
   rm -rf "$work/tree-$rev"
-  git worktree add --detach "$work/tree-$rev" "$rev" > /dev/null
+  git worktree add --quiet --detach "$work/tree-$rev" "$rev"
   (cd "$work/tree-$rev" && CARGO_TARGET_DIR="../target-base" cargo build --release --quiet)
   cp "$work/target-base/release/bidir" "$work/bidir-$rev"
   git worktree remove --force "$work/tree-$rev"

@@ -10,6 +10,7 @@
 pub mod check;
 pub mod ray_file;
 pub mod ray_kernel;
+pub mod ray_order;
 pub mod ray_sets;
 pub mod report;
 
@@ -124,6 +125,7 @@ pub fn run(
         width: prepared.options.width,
         height: prepared.options.height,
         seed: prepared.options.seed,
+        order: prepared.options.order,
         runs,
         timing: report::TIMING,
         check_sample,

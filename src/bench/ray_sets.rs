@@ -19,7 +19,11 @@
 //!   directional light's source, unbounded). `t_max` is the distance times
 //!   (1 − [`SHADOW_EPSILON`]), so the light's own surface is never hit. A scene without area
 //!   or punctual lights has no shadow rays.
+//!
+//! With [`RayOrder::Sorted`] the diffuse and shadow sets are then sorted for coherence
+//! (`ray_order`); ray k of those sets is then no longer pixel k's.
 
+use super::ray_order::{RayOrder, sort_coherent};
 use crate::render::camera::set_camera;
 use crate::scene::bvh::Bvh;
 use crate::scene::lights::{LightKind, LightSet};
@@ -99,6 +103,8 @@ pub struct RaySetOptions {
     pub height: u32,
     pub count: u32,
     pub seed: u64,
+    /// The order of the diffuse and shadow sets (`ray_order`).
+    pub order: RayOrder,
 }
 
 /// Shadow rays end this fraction of their length short of the light point.
@@ -141,6 +147,10 @@ pub fn generate(
         sets.primary.extend(p.primary);
         sets.diffuse.extend(p.diffuse);
         sets.shadow.extend(p.shadow);
+    }
+    if opts.order == RayOrder::Sorted {
+        sort_coherent(&mut sets.diffuse);
+        sort_coherent(&mut sets.shadow);
     }
     sets
 }
@@ -393,6 +403,7 @@ mod tests {
                 height: 16,
                 count: 250,
                 seed,
+                order: RayOrder::Pixel,
             };
             generate(&scene, &tris, &bvh, &opts)
         };

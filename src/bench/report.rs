@@ -3,6 +3,7 @@
 
 use super::check::SetCheck;
 use super::ray_kernel::QueryTiming;
+use super::ray_order::RayOrder;
 use super::ray_sets::SetKind;
 use std::fmt::Write;
 
@@ -16,6 +17,8 @@ pub struct BenchReport {
     pub width: u32,
     pub height: u32,
     pub seed: u64,
+    /// The order the diffuse and shadow rays were traced in.
+    pub order: RayOrder,
     /// Timed runs per set and query, after one untimed warm-up dispatch.
     pub runs: u32,
     pub timing: &'static str,
@@ -41,8 +44,16 @@ impl BenchReport {
     /// The terminal table, one line per set.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "{}: {} triangles, {} ({}), best of {} runs\n",
-            self.scene, self.triangles, self.adapter, self.driver, self.runs
+            "{}: {} triangles, {} ({}), best of {} runs{}\n",
+            self.scene,
+            self.triangles,
+            self.adapter,
+            self.driver,
+            self.runs,
+            match self.order {
+                RayOrder::Pixel => "",
+                RayOrder::Sorted => ", diffuse and shadow rays sorted by origin and direction",
+            }
         );
         let _ = writeln!(
             s,

@@ -3,6 +3,7 @@
 //! the numbers as JSON and the rays as a file other tracers can replay (`crate::bench`).
 
 use super::common::SceneArgs;
+use crate::bench::ray_order::RayOrder;
 use crate::bench::ray_sets::{Ray, RaySetOptions};
 use crate::bench::{self, ray_file};
 use crate::gpu::GpuContext;
@@ -32,6 +33,10 @@ pub struct BenchRaysArgs {
     /// Rays per set whose GPU answers are checked against the CPU BVH.
     #[arg(long, default_value_t = 2000, value_name = "N")]
     pub check_rays: usize,
+    /// The order of the diffuse and shadow rays: as made (pixel order), or sorted by origin
+    /// and direction, which measures how much of their cost is SIMD divergence (the same rays).
+    #[arg(long, value_enum, default_value_t = RayOrder::Pixel)]
+    pub order: RayOrder,
     /// Write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -67,6 +72,7 @@ impl BenchRaysArgs {
             height,
             count,
             seed: self.seed,
+            order: self.order,
         })
     }
 }

@@ -103,6 +103,63 @@ fn bench_rays_times_three_checked_sets_and_saves_them() {
     assert_eq!(bytes[32..44], bytes[64..76]);
 }
 
+/// `--order sorted` traces and saves the same rays as pixel order, the diffuse and shadow
+/// sets permuted (and checked against the CPU BVH like any others), the primary set as made.
+#[test]
+fn bench_rays_sorted_order_traces_the_same_rays_permuted() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |order: &str| {
+        let (json, rays) = (format!("{order}.json"), format!("{order}.bin"));
+        let o = bidir(
+            &[
+                "bench-rays",
+                "--rays",
+                "400",
+                "--runs",
+                "1",
+                "--order",
+                order,
+                "--json",
+                &json,
+                "--save-rays",
+                &rays,
+            ],
+            d,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d.join(&json)).unwrap()).unwrap();
+        assert_eq!(json["order"], order);
+        assert_eq!(json["check_passed"], true, "{json}");
+        std::fs::read(d.join(&rays)).unwrap()
+    };
+    let (pixel, sorted) = (run("pixel"), run("sorted"));
+    assert_eq!(pixel.len(), sorted.len());
+    assert_eq!(pixel[..32], sorted[..32], "the same header");
+    let counts: Vec<usize> = (0..3).map(|i| word(&pixel, 16 + 4 * i) as usize).collect();
+    let mut start = 32;
+    for (set, &n) in counts.iter().enumerate() {
+        let rays = |b: &[u8]| -> Vec<Vec<u8>> {
+            b[start..start + 32 * n]
+                .chunks(32)
+                .map(<[u8]>::to_vec)
+                .collect()
+        };
+        let (p, s) = (rays(&pixel), rays(&sorted));
+        if set == 0 {
+            assert_eq!(p, s, "primary rays stay in pixel order");
+        } else {
+            assert_ne!(p, s, "set {set} is reordered");
+            let (mut p, mut s) = (p, s);
+            p.sort();
+            s.sort();
+            assert_eq!(p, s, "set {set} holds the same rays");
+        }
+        start += 32 * n;
+    }
+}
+
 #[test]
 fn bench_rays_rejects_bad_input_cleanly() {
     let dir = tempfile::tempdir().unwrap();

@@ -14,7 +14,7 @@
 //! The builders run one after another in this process, so the ratios are side by side.
 
 use anyhow::{Context, Result, bail};
-use bidir::bench::{self, ray_sets::RaySetOptions, ray_sets::SetKind};
+use bidir::bench::{self, ray_order::RayOrder, ray_sets::RaySetOptions, ray_sets::SetKind};
 use bidir::gpu::GpuContext;
 use bidir::scene::bvh::{Bvh, BvhNode};
 use bidir::scene::{LoadOptions, builtin::default_scene, load_gltf};
@@ -78,6 +78,7 @@ fn main() -> Result<()> {
         height: size,
         count: size * size,
         seed: 0,
+        order: RayOrder::Pixel,
     };
     let prepared = bench::prepare(&scene, options)?;
     let slow_no_splits = BvhBuildParams {

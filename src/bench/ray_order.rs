@@ -13,6 +13,9 @@
 //! (in Morton order), the direction's octant, then the direction's cell on a 16³ grid over
 //! [−1, 1]³ (Morton order).
 
+use super::ray_sets::Ray;
+use glam::Vec3;
+
 /// The order of the diffuse and shadow sets (the primary set is coherent as made).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
@@ -24,9 +27,6 @@ pub enum RayOrder {
     /// Sorted by origin cell, direction octant and direction cell (see the module docs).
     Sorted,
 }
-
-use super::ray_sets::Ray;
-use glam::Vec3;
 
 /// Bits per axis of the origin's and the direction's cells.
 const ORIGIN_BITS: u32 = 5;
@@ -45,7 +45,7 @@ pub fn sort_coherent(rays: &mut [Ray]) {
 }
 
 /// The sort key of a ray whose origin lies in the box [lo, hi].
-pub fn coherence_key(r: &Ray, lo: Vec3, hi: Vec3) -> u32 {
+fn coherence_key(r: &Ray, lo: Vec3, hi: Vec3) -> u32 {
     let d = r.dir();
     let octant = u32::from(d.x < 0.0) | u32::from(d.y < 0.0) << 1 | u32::from(d.z < 0.0) << 2;
     let origin = morton3(cell(r.origin(), lo, hi, ORIGIN_BITS));

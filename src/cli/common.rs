@@ -71,6 +71,9 @@ pub struct TransportArgs {
     /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).
     #[arg(long, default_value_t = 8)]
     pub max_depth: u32,
+    /// Russian roulette starts after this many path vertices (Mitsuba's rr_depth).
+    #[arg(long, default_value_t = 5)]
+    pub rr_depth: u32,
     /// Pick the GPU adapter whose name contains this (case-insensitive).
     #[arg(long)]
     pub adapter: Option<String>,

@@ -86,6 +86,7 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         seed: args.seed,
         mis: args.transport.mis,
         light_paths: args.transport.light_paths,
+        rr_depth: args.transport.rr_depth,
         ..Default::default()
     };
     let (reference, reference_note) = match &args.reference {

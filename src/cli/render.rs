@@ -44,9 +44,6 @@ pub struct RenderArgs {
     pub height: u32,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
-    /// Russian roulette starts after this many path vertices (Mitsuba's rr_depth).
-    #[arg(long, default_value_t = 5)]
-    pub rr_depth: u32,
     /// Output image(s): .png (tonemapped sRGB) or .exr (linear float). Repeatable.
     #[arg(short = 'o', long = "output", default_value = "render.png")]
     pub outputs: Vec<PathBuf>,
@@ -148,7 +145,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         max_depth: args.transport.max_depth,
         seed: args.seed,
         algorithm: args.algo,
-        rr_depth: args.rr_depth,
+        rr_depth: args.transport.rr_depth,
         mis: args.transport.mis,
         light_paths: args.transport.light_paths,
         splat: match args.splats {

@@ -93,6 +93,8 @@ pub fn run(
             rays: rays.len(),
             closest: None,
             any_hit: None,
+            closest_hits: 0,
+            occluded: 0,
             check: Default::default(),
         };
         if !rays.is_empty() {
@@ -112,6 +114,8 @@ pub fn run(
             };
             let sample = check::sample_indices(rays.len(), check_sample);
             report.check = check::check_set(kind, &reference, rays, &answers, &sample);
+            report.closest_hits = answers.closest.iter().filter(|h| h.tri.is_some()).count();
+            report.occluded = answers.occluded.iter().filter(|&&o| o).count();
             report.closest = Some(closest);
             report.any_hit = Some(any_hit);
         }

@@ -35,6 +35,10 @@ pub struct SetReport {
     /// `None` (null) for an empty set.
     pub closest: Option<QueryTiming>,
     pub any_hit: Option<QueryTiming>,
+    /// Rays of the whole set that the GPU found a closest hit for, and found occluded:
+    /// a tally another tracer's answers for the same rays (`--save-rays`) can be held to.
+    pub closest_hits: usize,
+    pub occluded: usize,
     pub check: SetCheck,
 }
 
@@ -57,8 +61,13 @@ impl BenchReport {
         );
         let _ = writeln!(
             s,
-            "{:<8} {:>10} {:>18} {:>18} {:>26}",
-            "set", "rays", "closest Mrays/s", "any-hit Mrays/s", "CPU check (closest/any)"
+            "{:<8} {:>10} {:>18} {:>18} {:>26} {:>16}",
+            "set",
+            "rays",
+            "closest Mrays/s",
+            "any-hit Mrays/s",
+            "CPU check (closest/any)",
+            "hits (closest/any)"
         );
         let rate = |q: &Option<QueryTiming>| {
             q.as_ref().map_or("-".to_string(), |q| {
@@ -70,14 +79,16 @@ impl BenchReport {
                 "{}/{} of {} differ",
                 set.check.closest_mismatches, set.check.any_hit_mismatches, set.check.rays
             );
+            let share = |n: usize| n as f64 / set.rays.max(1) as f64;
             let _ = writeln!(
                 s,
-                "{:<8} {:>10} {:>18} {:>18} {:>26}",
+                "{:<8} {:>10} {:>18} {:>18} {:>26} {:>16}",
                 set.name.name(),
                 set.rays,
                 rate(&set.closest),
                 rate(&set.any_hit),
-                check
+                check,
+                format!("{:.4}/{:.4}", share(set.closest_hits), share(set.occluded))
             );
         }
         s

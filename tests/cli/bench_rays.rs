@@ -73,6 +73,15 @@ fn bench_rays_times_three_checked_sets_and_saves_them() {
         assert_eq!(check["closest_mismatches"], 0, "{s}");
         assert_eq!(check["any_hit_mismatches"], 0, "{s}");
     }
+    // The tallies over whole sets: each primary hit makes one diffuse ray, and a ray without
+    // an end (primary, diffuse) is occluded exactly when it hits something; some shadow rays
+    // reach the light.
+    let tally = |i: usize, key: &str| sets[i][key].as_u64().unwrap();
+    assert_eq!(tally(0, "closest_hits"), counts[1], "{json}");
+    for i in 0..2 {
+        assert_eq!(tally(i, "occluded"), tally(i, "closest_hits"), "{json}");
+    }
+    assert!(tally(2, "occluded") < counts[2], "{json}");
 
     // The ray file: a 32-byte header, then 32 bytes per ray, set after set.
     let bytes = std::fs::read(d.join("rays.bin")).unwrap();

@@ -3,7 +3,8 @@
 # 60 s per algorithm, against the scene's independent reference. Run from the repository root:
 #   bash docs/make_results.sh
 # It takes about 8 minutes on a 2-core machine with lavapipe. Nothing else should run meanwhile:
-# the timings are the point.
+# the timings are the point. With MITSUBA_PYTHON set (README, bench-rays), the ray-query
+# section measures Mitsuba 3 side by side on the same rays (a minute more).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -48,9 +49,25 @@ rm -f "$out/compile.png" "$out/compile.json"
 # The per-algorithm EXRs are large and the PNGs show them; keep the repository small.
 rm -f "$out"/*/*.exr "$out/compile_times.md.tmp"
 
-# Ray queries alone (bidir bench-rays), against Mitsuba 3's on the same rays' kinds.
+# Ray queries alone (bidir bench-rays), against Mitsuba 3's. With MITSUBA_PYTHON (a Python
+# with mitsuba and numpy, README "bench-rays"), the two replay the same rays side by side
+# (docs/bench_against_mitsuba.sh); without it, bidir's figures stand against those issue 14
+# measured for Mitsuba on this machine on another day.
 "$bin" bench-rays assets/cornell_spheres/scene.gltf --runs 5 --json "$out/bench_rays.json" > /dev/null
 bench_rays_table() {
+  if [ -n "${MITSUBA_PYTHON:-}" ]; then
+    echo "\`MITSUBA_PYTHON=... docs/bench_against_mitsuba.sh\`: bidir bench-rays and Mitsuba 3's"
+    echo "\`ray_intersect_preliminary\` (closest) and \`ray_test\` (any hit) on the same rays"
+    echo "(\`--save-rays\`, replayed by \`docs/mitsuba_rays.py\`) and the same mesh, taking turns."
+    echo
+    docs/bench_against_mitsuba.sh
+    return
+  fi
+  echo "\`bidir bench-rays assets/cornell_spheres/scene.gltf --runs 5\`. Mitsuba's figures are its"
+  echo "\`ray_intersect_preliminary\` (closest) and \`ray_test\` (any hit) on the same mesh, machine"
+  echo "and ray kinds, from issue 14 (Mitsuba 3.9.1, \`llvm_ad_rgb\`), not measured beside these:"
+  echo "set MITSUBA_PYTHON to measure them side by side."
+  echo
   python3 - "$out/bench_rays.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -129,11 +146,8 @@ samples_per_second() { # scene, algorithm (upper case): the samples/s column of 
   fi
   echo "## Ray queries alone, against Mitsuba 3"
   echo
-  echo "\`bidir bench-rays assets/cornell_spheres/scene.gltf --runs 5\`: 1 M primary camera rays, the"
-  echo "diffuse bounces from their hits (incoherent) and shadow rays from those hits to the lights,"
-  echo "made once on the CPU, each query alone in its kernel. Mitsuba's figures are its"
-  echo "\`ray_intersect_preliminary\` (closest) and \`ray_test\` (any hit) on the same mesh, machine"
-  echo "and ray kinds, from issue 14 (Mitsuba 3.9.1, \`llvm_ad_rgb\`)."
+  echo "1 M primary camera rays, the diffuse bounces from their hits (incoherent) and shadow rays"
+  echo "from those hits to the lights, made once on the CPU, each query alone in its kernel."
   echo
   bench_rays_table
   echo

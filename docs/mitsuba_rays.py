@@ -19,6 +19,7 @@ Prints, per ray set, the best of --runs timings as M rays/s, and the share of ra
 """
 
 import argparse
+import base64
 import json
 import struct
 import sys
@@ -76,7 +77,6 @@ def load_triangles(path):
     for b in gltf["buffers"]:
         uri = b["uri"]
         if uri.startswith("data:"):
-            import base64
             buffers.append(base64.b64decode(uri.split(",", 1)[1]))
         else:
             buffers.append((path.parent / uri).read_bytes())

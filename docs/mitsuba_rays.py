@@ -38,8 +38,10 @@ def fail(msg):
     sys.exit(1)
 
 
-def read_accessor(gltf, buffers, index):
+def read_accessor(gltf, path, buffers, index):
     acc = gltf["accessors"][index]
+    if "bufferView" not in acc or "sparse" in acc:
+        fail(f"{path}: accessor {index} is sparse or has no buffer view (not read here)")
     view = gltf["bufferViews"][acc["bufferView"]]
     dtype = np.dtype(COMPONENT[acc["componentType"]])
     width = WIDTH[acc["type"]]
@@ -90,10 +92,10 @@ def load_triangles(path):
             for prim in gltf["meshes"][node["mesh"]]["primitives"]:
                 if prim.get("mode", 4) != 4:
                     fail(f"{path}: primitive mode {prim['mode']} (only triangle lists are read here)")
-                p = read_accessor(gltf, buffers, prim["attributes"]["POSITION"]).astype(np.float64)
+                p = read_accessor(gltf, path, buffers, prim["attributes"]["POSITION"]).astype(np.float64)
                 p = (p @ m[:3, :3].T + m[:3, 3]).astype(np.float32)
                 if "indices" in prim:
-                    f = read_accessor(gltf, buffers, prim["indices"]).reshape(-1, 3).astype(np.uint32)
+                    f = read_accessor(gltf, path, buffers, prim["indices"]).reshape(-1, 3).astype(np.uint32)
                 else:
                     f = np.arange(len(p), dtype=np.uint32).reshape(-1, 3)
                 positions.append(p)

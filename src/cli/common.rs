@@ -65,7 +65,8 @@ pub struct TransportArgs {
     /// MIS heuristic for PT and BPT.
     #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
     pub mis: MisHeuristic,
-    /// Light subpaths per iteration (LT and BPT); one per pixel when omitted.
+    /// Light subpaths per iteration (LT and BPT). When omitted: one per pixel, except for BPT
+    /// in a scene without point, spot or directional lights: one per 4 pixels.
     #[arg(long)]
     pub light_paths: Option<u32>,
     /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).

@@ -43,7 +43,8 @@ pub struct RenderSettings {
     pub rr_depth: u32,
     pub algorithm: Algorithm,
     pub mis: MisHeuristic,
-    /// Light subpaths per iteration; None = one per pixel.
+    /// Light subpaths per iteration; None = one per pixel, except for BPT in a scene without
+    /// delta lights: a quarter of the pixels (setup::default_light_paths).
     pub light_paths: Option<u32>,
     /// The splat buffer's arithmetic; None = float atomics where the adapter has them.
     pub splat: Option<SplatMode>,
@@ -172,6 +173,8 @@ impl Renderer {
         // scene where nothing scatters needs no path beyond the first segment.
         let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
         let settings = setup::trim_depth(settings, &features, &scene.name);
+        let settings =
+            setup::default_light_paths(settings, &FeatureSet::of(scene, &light_set), &scene.name);
         let run_splats = settings.algorithm.traces_light_subpaths() && features.splats_possible();
         let plan = setup::plan_memory(&settings, splat_mode, &limits, PARAM_SLOTS)?;
         let state = setup::StateBuffers::new(&device, &settings, &plan);

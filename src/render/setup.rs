@@ -113,6 +113,47 @@ pub(super) fn build_lights(scene: &Scene) -> LightSet {
     light_set
 }
 
+/// BPT's light subpaths per iteration when the settings leave them open: a quarter of the
+/// pixels, unless the scene has a delta light (point, spot or directional), then one per
+/// pixel. Fewer light subpaths make a BPT sample cheaper (the light and splat passes scale
+/// with them) and give the t = 1 techniques fewer samples. That pays where eye subpaths can
+/// sample the paths too: at equal time (60 s, 256²) cornell_spheres (area light, mirror and
+/// glass) had relMSE 0.00503/0.00497 with one per pixel and 0.00451/0.00388 with a quarter.
+/// No eye subpath hits a delta light, so light tracing is the only technique for its caustics:
+/// cornell_point_glass (a point light through glass) had 0.00194/0.00187 against
+/// 0.00215/0.00226 (40 s). A delta light without a delta vertex keeps one per pixel too: there
+/// BPT and LT disagree by 0.5% on a narrow spot's indirect light, and by 1.4% with a quarter
+/// (tests/gpu/delta_cases.rs, README), not yet explained.
+pub(super) fn default_light_paths(
+    mut settings: RenderSettings,
+    features: &FeatureSet,
+    scene: &str,
+) -> RenderSettings {
+    if settings.algorithm == super::Algorithm::Bpt && settings.light_paths.is_none() {
+        let pixels = settings.width as u64 * settings.height as u64;
+        let n = if features.has_delta_lights() {
+            pixels
+        } else {
+            pixels.div_ceil(BPT_PIXELS_PER_LIGHT_PATH)
+        };
+        // An image too large for u32 pixels fails in plan_memory, which names it.
+        let n = n.min(u32::MAX as u64) as u32;
+        log::info!(
+            "{scene}: {n} light subpaths per iteration{}",
+            if features.has_delta_lights() {
+                " (one per pixel: the scene has a delta light)"
+            } else {
+                ""
+            }
+        );
+        settings.light_paths = Some(n);
+    }
+    settings
+}
+
+/// Pixels per light subpath of BPT by default, where eye subpaths can sample every path.
+pub const BPT_PIXELS_PER_LIGHT_PATH: u64 = 4;
+
 /// A scene where nothing scatters needs no path beyond the first segment.
 pub(super) fn trim_depth(
     mut settings: RenderSettings,
@@ -562,6 +603,39 @@ mod tests {
                 plan.waves.len()
             );
         }
+    }
+
+    #[test]
+    fn bpt_traces_a_quarter_as_many_light_subpaths_unless_a_delta_light_shines() {
+        let full = FeatureSet::full();
+        let area_light_only = FeatureSet { lights: 1, ..full };
+        let lambert_only = FeatureSet { bsdfs: 1, ..full };
+        let background_only = FeatureSet {
+            lights: 1 << 4,
+            ..full
+        };
+        let open = |algorithm, features: &FeatureSet| {
+            default_light_paths(settings(30, 10, algorithm), features, "test").light_paths
+        };
+        assert!(full.has_delta_lights() && lambert_only.has_delta_lights());
+        assert_eq!(open(Algorithm::Bpt, &full), Some(300));
+        assert_eq!(open(Algorithm::Bpt, &lambert_only), Some(300));
+        assert!(!area_light_only.has_delta_lights() && !background_only.has_delta_lights());
+        assert_eq!(open(Algorithm::Bpt, &area_light_only), Some(75));
+        assert_eq!(open(Algorithm::Bpt, &background_only), Some(75));
+        // Rounded up, never 0.
+        let one_pixel =
+            default_light_paths(settings(1, 1, Algorithm::Bpt), &area_light_only, "test");
+        assert_eq!(one_pixel.light_paths, Some(1));
+        // LT and PT keep theirs (one per pixel, or none), and an explicit count stands.
+        assert_eq!(open(Algorithm::Lt, &area_light_only), None);
+        assert_eq!(open(Algorithm::Pt, &area_light_only), None);
+        let explicit = RenderSettings {
+            light_paths: Some(7),
+            ..settings(30, 10, Algorithm::Bpt)
+        };
+        let kept = default_light_paths(explicit, &area_light_only, "test");
+        assert_eq!(kept.light_paths, Some(7));
     }
 
     #[test]

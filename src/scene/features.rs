@@ -183,6 +183,13 @@ impl FeatureSet {
         .any(|&k| self.has_bsdf(k))
     }
 
+    /// Whether some light is a delta light (point, spot or directional): no eye subpath can
+    /// hit one, so where it shines through a delta vertex (a caustic seen on a diffuse
+    /// surface), light tracing (t = 1) is the only technique that finds the path.
+    pub fn has_delta_lights(&self) -> bool {
+        self.lights & 0b1110 != 0
+    }
+
     /// Whether a light-tracing splat can land anywhere: t = 1 needs a connectable light vertex,
     /// an area light's own point or a surface with a non-delta BSDF.
     pub fn splats_possible(&self) -> bool {
@@ -283,7 +290,7 @@ mod tests {
         assert!(!f.has_bsdf(BsdfKind::RoughConductor));
         assert!(!f.has_bsdf(BsdfKind::Plastic));
         assert_eq!(f.lights, 1, "area lights only");
-        assert!(f.has_delta_vertices());
+        assert!(f.has_delta_vertices() && !f.has_delta_lights());
         assert_eq!(
             f.label(),
             "lambert+smooth_conductor+smooth_dielectric / area_lights"
@@ -300,6 +307,17 @@ mod tests {
         );
         assert!(f.scatters && f.splats_possible());
         assert_eq!(f.max_depth_needed(8), 8);
+    }
+
+    #[test]
+    fn point_spot_and_directional_lights_are_delta_lights_area_and_background_are_not() {
+        for (bit, delta) in [(0, false), (1, true), (2, true), (3, true), (4, false)] {
+            let f = FeatureSet {
+                lights: 1 << bit,
+                ..FeatureSet::full()
+            };
+            assert_eq!(f.has_delta_lights(), delta, "{}", LIGHT_CONSTANTS[bit]);
+        }
     }
 
     #[test]

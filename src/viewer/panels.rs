@@ -101,7 +101,16 @@ fn rendering(app: &mut ViewerApp, session: &mut Session, ui: &mut egui::Ui) {
         ui.selectable_value(&mut s.mis, MisHeuristic::Balance, "balance");
     });
     let pixels = s.width * s.height;
-    let mut per_pixel = s.light_paths.map_or(1.0, |n| n as f64 / pixels as f64);
+    // Left open, the renderer picks the count (one per pixel, or for BPT a quarter in a scene
+    // without delta lights): show what it picked.
+    let picked = session
+        .renderer()
+        .map(|r| r.setup.light_paths)
+        .filter(|&n| n > 0);
+    let mut per_pixel = s
+        .light_paths
+        .or(picked)
+        .map_or(1.0, |n| n as f64 / pixels as f64);
     let changed = ui
         .add(
             egui::Slider::new(&mut per_pixel, 1.0 / 64.0..=4.0)
@@ -111,8 +120,7 @@ fn rendering(app: &mut ViewerApp, session: &mut Session, ui: &mut egui::Ui) {
         .on_hover_text("Light subpaths per iteration, per pixel (LT and BPT)")
         .changed();
     if changed {
-        let n = (per_pixel * pixels as f64).round().max(1.0) as u32;
-        s.light_paths = (n != pixels).then_some(n);
+        s.light_paths = Some((per_pixel * pixels as f64).round().max(1.0) as u32);
     }
     // Sliders report every intermediate value while dragged: rebuild once it is let go.
     if s != *session.settings() {

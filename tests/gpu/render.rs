@@ -72,6 +72,7 @@ fn chunked_iterations_equal_whole_iterations() {
             max_depth: 5,
             seed: 3,
             algorithm,
+            light_paths: Some(480),
             splat: Some(SplatMode::Fixed),
             ..Default::default()
         };

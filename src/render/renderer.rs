@@ -171,10 +171,10 @@ impl Renderer {
         let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &wide, &light_set)?;
         // Model only what the scene needs: its BSDF and light kinds pick the kernels, and a
         // scene where nothing scatters needs no path beyond the first segment.
-        let features = FeatureSet::for_kernels(settings.kernels, scene, &light_set);
+        let scene_features = FeatureSet::of(scene, &light_set);
+        let features = scene_features.for_kernels(settings.kernels);
         let settings = setup::trim_depth(settings, &features, &scene.name);
-        let settings =
-            setup::default_light_paths(settings, &FeatureSet::of(scene, &light_set), &scene.name);
+        let settings = setup::default_light_paths(settings, &scene_features, &scene.name);
         let run_splats = settings.algorithm.traces_light_subpaths() && features.splats_possible();
         let plan = setup::plan_memory(&settings, splat_mode, &limits, PARAM_SLOTS)?;
         let state = setup::StateBuffers::new(&device, &settings, &plan);

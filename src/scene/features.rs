@@ -160,9 +160,10 @@ impl FeatureSet {
         }
     }
 
-    pub fn for_kernels(kernels: KernelFeatures, scene: &Scene, lights: &LightSet) -> FeatureSet {
+    /// The set the kernels are compiled for: this one, or with `Full` everything.
+    pub fn for_kernels(self, kernels: KernelFeatures) -> FeatureSet {
         match kernels {
-            KernelFeatures::Scene => FeatureSet::of(scene, lights),
+            KernelFeatures::Scene => self,
             KernelFeatures::Full => FeatureSet::full(),
         }
     }

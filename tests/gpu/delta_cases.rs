@@ -351,3 +351,57 @@ fn degenerate_emissive_triangles_are_left_out() {
         );
     }
 }
+
+/// Two techniques of BPT that each sample every 2-bounce path of the 1° spot's box alone, the
+/// connection s = 2, t = 2 and light tracing s = 3, t = 1, must estimate the same image
+/// unweighted (strategy images, max depth 3). They do for a 15°–30° spot, but for the 1° spot
+/// the connection's estimate is 3.5% below light tracing's (0.4994 ± 0.0006 against
+/// 0.5203 ± 0.0009 with the connection roulette off, 2.6% at 2°–4°), which is why BPT's
+/// indirect light of a narrow spot is 0.5% below LT's (fewer light subpaths give the
+/// connections more weight, and the gap grows). Not explained yet.
+#[test]
+#[ignore = "known failure: BPT's connections and light tracing disagree on a narrow spot's indirect light"]
+fn connections_and_light_tracing_agree_on_a_narrow_spots_indirect_light() {
+    use bidir::render::strategies::{StrategyImages, Technique};
+    use bidir::render::{RenderSettings, Renderer};
+    let scene = box_under_a_narrow_spot();
+    let k = 3;
+    let mut r = Renderer::new(
+        crate::harness::ctx(),
+        &scene,
+        RenderSettings {
+            width: 24,
+            height: 24,
+            max_depth: k,
+            algorithm: Algorithm::Bpt,
+            strategies: StrategyImages::PathLength(k),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let techniques = [Technique { s: 2, t: 2 }, Technique { s: 3, t: 1 }];
+    let mut sums = [Vec::new(), Vec::new()];
+    for chunk in 0..8 {
+        r.restart(500 + chunk);
+        r.render_samples(32).unwrap();
+        for (technique, sums) in techniques.iter().zip(&mut sums) {
+            let image = r.read_strategy(*technique, true).unwrap();
+            sums.push(image.iter().map(|p| p[0] as f64).sum::<f64>());
+        }
+    }
+    let mean_and_error = |v: &[f64]| {
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+        (m, (var / n).sqrt())
+    };
+    let (connection, e1) = mean_and_error(&sums[0]);
+    let (light_tracing, e2) = mean_and_error(&sums[1]);
+    eprintln!(
+        "unweighted k = 3: connection {connection:.5} ± {e1:.5}, light tracing {light_tracing:.5} ± {e2:.5}"
+    );
+    assert!(
+        (connection - light_tracing).abs() <= 4.0 * (e1 * e1 + e2 * e2).sqrt(),
+        "connection {connection} ± {e1} against light tracing {light_tracing} ± {e2}"
+    );
+}

@@ -90,7 +90,7 @@ fn next_event_query(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>) -> Sh
     }
     let d = ls.target_p - org;
     let dist = length(d);
-    return ShadowQuery(org, dist, d / dist, 1u, unweighted * w, unweighted);
+    return ShadowQuery(org, dist * SHADOW_RAY_END, d / dist, 1u, unweighted * w, unweighted);
 }
 
 // What technique s = 0 adds to `pixel` at eye vertex v in slot `slot` (depth slot + 1),

@@ -85,3 +85,12 @@ fn offset_ray_origin(p: vec3<f32>, n: vec3<f32>, scale: vec3<f32>) -> vec3<f32> 
     let near_origin = abs(p) < scale * (1.0 / 32.0);
     return select(p_i, p + (scale * (1.0 / 65536.0)) * n, near_origin);
 }
+
+// A shadow ray between two surface points ends this share of its length short of the target
+// (offset_ray_origin's point off the target surface), as pbrt's and Mitsuba's shadow
+// epsilons do. The target's offset alone (16 ulps of its coordinates) is smaller than the
+// error of the hit distance on the target's own surface for a long ray arriving steeply, and
+// such rays found that surface in front of their end: in a convex box under a 1° spot, 4% of
+// the connections to the lit patch came out occluded (tests/gpu/delta_cases.rs). 2⁻¹⁶ of the
+// length is far above that error and scales with the scene.
+const SHADOW_RAY_END: f32 = 1.0 - 1.0 / 65536.0;

@@ -75,7 +75,7 @@ fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     let target_p = offset_ray_origin(l.p, connection_offset_normal(l, cos_l), l.offset_scale);
     let seg = target_p - org;
     let seg_len = length(seg);
-    return ShadowQuery(org, seg_len, seg / seg_len, s, unweighted * (w / q), unweighted / q);
+    return ShadowQuery(org, seg_len * SHADOW_RAY_END, seg / seg_len, s, unweighted * (w / q), unweighted / q);
 }
 
 // A round publishes up to SHADOW_BATCH rays per invocation (shadow_ray_queue.wgsl).

@@ -353,14 +353,13 @@ fn degenerate_emissive_triangles_are_left_out() {
 }
 
 /// Two techniques of BPT that each sample every 2-bounce path of the 1° spot's box alone, the
-/// connection s = 2, t = 2 and light tracing s = 3, t = 1, must estimate the same image
-/// unweighted (strategy images, max depth 3). They do for a 15°–30° spot, but for the 1° spot
-/// the connection's estimate is 3.5% below light tracing's (0.4994 ± 0.0006 against
-/// 0.5203 ± 0.0009 with the connection roulette off, 2.6% at 2°–4°), which is why BPT's
-/// indirect light of a narrow spot is 0.5% below LT's (fewer light subpaths give the
-/// connections more weight, and the gap grows). Not explained yet.
+/// connection s = 2, t = 2 and light tracing s = 3, t = 1, estimate the same image unweighted
+/// (strategy images, max depth 3). In this convex box every connection is unoccluded, yet
+/// shadow rays that ended exactly at their offset target found the target's own surface in
+/// front of them (intersect.wgsl, SHADOW_RAY_END): the connection's estimate was 3.5% below
+/// light tracing's (0.4994 ± 0.0006 against 0.5203 ± 0.0009 with the connection roulette off),
+/// and BPT's indirect light 0.5% below LT's, 1.4% with a quarter as many light subpaths.
 #[test]
-#[ignore = "known failure: BPT's connections and light tracing disagree on a narrow spot's indirect light"]
 fn connections_and_light_tracing_agree_on_a_narrow_spots_indirect_light() {
     use bidir::render::strategies::{StrategyImages, Technique};
     use bidir::render::{RenderSettings, Renderer};

@@ -121,9 +121,8 @@ pub(super) fn build_lights(scene: &Scene) -> LightSet {
 /// glass) had relMSE 0.00503/0.00497 with one per pixel and 0.00451/0.00388 with a quarter.
 /// No eye subpath hits a delta light, so light tracing is the only technique for its caustics:
 /// cornell_point_glass (a point light through glass) had 0.00194/0.00187 against
-/// 0.00215/0.00226 (40 s). A delta light without a delta vertex keeps one per pixel too: there
-/// BPT and LT disagree by 0.5% on a narrow spot's indirect light, and by 1.4% with a quarter
-/// (tests/gpu/delta_cases.rs, README), not yet explained.
+/// 0.00215/0.00226 (40 s). A delta light without a delta vertex keeps one per pixel too, as
+/// before: no such scene has been measured at equal time.
 pub(super) fn default_light_paths(
     mut settings: RenderSettings,
     features: &FeatureSet,

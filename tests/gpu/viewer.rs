@@ -204,12 +204,21 @@ fn switching_the_algorithm_or_heuristic_restarts_accumulation() {
         );
     }
 
-    // The heuristic is a kernel parameter: it restarts in place, without a build.
+    // The heuristic is a kernel parameter: it restarts in place, without a build. Paused, so
+    // that the frame after the click renders nothing: a frame's budget may hold several
+    // iterations of this small image, which made "at most 1 spp" depend on the machine.
     wait_until(&mut h, "2 spp of BPT", |a| a.session().spp() >= 2);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    assert!(h.state().session().spp() >= 2);
     h.get_by_label("balance").click();
     h.step();
     assert!(h.state().session().building().is_none());
-    assert!(h.state().session().spp() <= 1);
+    assert_eq!(
+        h.state().session().spp(),
+        0,
+        "the heuristic's switch must restart"
+    );
     assert_eq!(
         h.state().session().renderer().unwrap().settings().mis,
         bidir::render::MisHeuristic::Balance

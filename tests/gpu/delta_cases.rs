@@ -362,11 +362,10 @@ fn degenerate_emissive_triangles_are_left_out() {
 #[test]
 fn connections_and_light_tracing_agree_on_a_narrow_spots_indirect_light() {
     use bidir::render::strategies::{StrategyImages, Technique};
-    use bidir::render::{RenderSettings, Renderer};
     let scene = box_under_a_narrow_spot();
     let k = 3;
     let mut r = Renderer::new(
-        crate::harness::ctx(),
+        ctx(),
         &scene,
         RenderSettings {
             width: 24,

@@ -66,7 +66,8 @@ pub struct TransportArgs {
     #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
     pub mis: MisHeuristic,
     /// Light subpaths per iteration (LT and BPT). When omitted: one per pixel, except for BPT
-    /// in a scene without point, spot or directional lights: one per 4 pixels.
+    /// unless a point, spot or directional light shines on a mirror, glass or smooth coat
+    /// (caustics only light tracing samples): one per 4 pixels.
     #[arg(long)]
     pub light_paths: Option<u32>,
     /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).

@@ -43,8 +43,9 @@ pub struct RenderSettings {
     pub rr_depth: u32,
     pub algorithm: Algorithm,
     pub mis: MisHeuristic,
-    /// Light subpaths per iteration; None = one per pixel, except for BPT in a scene without
-    /// delta lights: a quarter of the pixels (setup::default_light_paths).
+    /// Light subpaths per iteration; None = one per pixel, except for BPT in a scene where no
+    /// delta light shines through a delta vertex: a quarter of the pixels
+    /// (setup::default_light_paths).
     pub light_paths: Option<u32>,
     /// The splat buffer's arithmetic; None = float atomics where the adapter has them.
     pub splat: Option<SplatMode>,

@@ -114,15 +114,16 @@ pub(super) fn build_lights(scene: &Scene) -> LightSet {
 }
 
 /// BPT's light subpaths per iteration when the settings leave them open: a quarter of the
-/// pixels, unless the scene has a delta light (point, spot or directional), then one per
-/// pixel. Fewer light subpaths make a BPT sample cheaper (the light and splat passes scale
-/// with them) and give the t = 1 techniques fewer samples. That pays where eye subpaths can
-/// sample the paths too: at equal time (60 s, 256²) cornell_spheres (area light, mirror and
-/// glass) had relMSE 0.00503/0.00497 with one per pixel and 0.00451/0.00388 with a quarter.
-/// No eye subpath hits a delta light, so light tracing is the only technique for its caustics:
-/// cornell_point_glass (a point light through glass) had 0.00194/0.00187 against
-/// 0.00215/0.00226 (40 s). A delta light without a delta vertex keeps one per pixel too, as
-/// before: no such scene has been measured at equal time.
+/// pixels, unless a delta light (point, spot or directional) can make caustics (the scene has
+/// a delta vertex too), then one per pixel. Fewer light subpaths make a BPT sample cheaper
+/// (the light and splat passes scale with them) and give the t = 1 techniques fewer samples.
+/// That pays where eye subpaths can sample the paths too: at equal time (60 s, 256²)
+/// cornell_spheres (area light, mirror and glass) had relMSE 0.00503/0.00497 with one per
+/// pixel and 0.00451/0.00388 with a quarter, and cornell_point_glass with its mirror and glass
+/// made diffuse (a point light, nothing specular) 0.00549/0.00544 against 0.00484/0.00474
+/// (two seeds compared after 30 s each, two rounds). No eye subpath hits a delta light, so
+/// light tracing is the only technique for the caustics it makes through a delta vertex:
+/// cornell_point_glass itself had 0.00194/0.00187 against 0.00215/0.00226 (40 s).
 pub(super) fn default_light_paths(
     mut settings: RenderSettings,
     features: &FeatureSet,
@@ -130,7 +131,8 @@ pub(super) fn default_light_paths(
 ) -> RenderSettings {
     if settings.algorithm == super::Algorithm::Bpt && settings.light_paths.is_none() {
         let pixels = settings.width as u64 * settings.height as u64;
-        let n = if features.has_delta_lights() {
+        let caustics = features.has_delta_light_caustics();
+        let n = if caustics {
             pixels
         } else {
             pixels.div_ceil(BPT_PIXELS_PER_LIGHT_PATH)
@@ -139,8 +141,8 @@ pub(super) fn default_light_paths(
         let n = n.min(u32::MAX as u64) as u32;
         log::info!(
             "{scene}: {n} light subpaths per iteration{}",
-            if features.has_delta_lights() {
-                " (one per pixel: the scene has a delta light)"
+            if caustics {
+                " (one per pixel: a delta light shines through a delta vertex, whose caustics only light tracing samples)"
             } else {
                 ""
             }
@@ -605,7 +607,7 @@ mod tests {
     }
 
     #[test]
-    fn bpt_traces_a_quarter_as_many_light_subpaths_unless_a_delta_light_shines() {
+    fn bpt_traces_a_quarter_as_many_light_subpaths_unless_a_delta_light_makes_caustics() {
         let full = FeatureSet::full();
         let area_light_only = FeatureSet { lights: 1, ..full };
         let lambert_only = FeatureSet { bsdfs: 1, ..full };
@@ -618,7 +620,9 @@ mod tests {
         };
         assert!(full.has_delta_lights() && lambert_only.has_delta_lights());
         assert_eq!(open(Algorithm::Bpt, &full), Some(300));
-        assert_eq!(open(Algorithm::Bpt, &lambert_only), Some(300));
+        // Delta lights over nothing specular: eye subpaths sample every path as well.
+        assert!(!lambert_only.has_delta_light_caustics());
+        assert_eq!(open(Algorithm::Bpt, &lambert_only), Some(75));
         assert!(!area_light_only.has_delta_lights() && !background_only.has_delta_lights());
         assert_eq!(open(Algorithm::Bpt, &area_light_only), Some(75));
         assert_eq!(open(Algorithm::Bpt, &background_only), Some(75));

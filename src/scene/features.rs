@@ -191,6 +191,12 @@ impl FeatureSet {
         self.lights & 0b1110 != 0
     }
 
+    /// Whether a delta light can shine through a delta vertex onto a surface the camera sees
+    /// (a caustic of a point, spot or sun): only light tracing (t = 1) samples such a path.
+    pub fn has_delta_light_caustics(&self) -> bool {
+        self.has_delta_lights() && self.has_delta_vertices()
+    }
+
     /// Whether a light-tracing splat can land anywhere: t = 1 needs a connectable light vertex,
     /// an area light's own point or a surface with a non-delta BSDF.
     pub fn splats_possible(&self) -> bool {
@@ -318,6 +324,10 @@ mod tests {
                 ..FeatureSet::full()
             };
             assert_eq!(f.has_delta_lights(), delta, "{}", LIGHT_CONSTANTS[bit]);
+            // The full BSDF set has delta vertices, so each delta light makes caustics.
+            assert_eq!(f.has_delta_light_caustics(), delta);
+            let lambert = FeatureSet { bsdfs: 1, ..f };
+            assert!(!lambert.has_delta_light_caustics());
         }
     }
 

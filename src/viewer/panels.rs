@@ -101,8 +101,8 @@ fn rendering(app: &mut ViewerApp, session: &mut Session, ui: &mut egui::Ui) {
         ui.selectable_value(&mut s.mis, MisHeuristic::Balance, "balance");
     });
     let pixels = s.width * s.height;
-    // Left open, the renderer picks the count (one per pixel, or for BPT a quarter in a scene
-    // without delta lights): show what it picked.
+    // Left open, the renderer picks the count (one per pixel, or for BPT a quarter unless a
+    // delta light makes caustics): show what it picked.
     let picked = session
         .renderer()
         .map(|r| r.setup.light_paths)

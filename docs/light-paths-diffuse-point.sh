@@ -4,7 +4,7 @@
 # every path is one eye subpaths can sample too. One light subpath per pixel against one per
 # four, at equal time, by the relMSE between two renders of different seeds (no reference
 # needed; it is twice the variance of one render). Two interleaved rounds.
-# Usage: docs/light-paths-diffuse-point.sh [OUT_DIR] [SECONDS]   (about 9 minutes on 2 cores
+# Usage: docs/light-paths-diffuse-point.sh [OUT_DIR] [SECONDS]   (about 5 minutes on 2 cores
 # at 30 s; nothing else should run meanwhile)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -184,9 +184,8 @@ impl FeatureSet {
         .any(|&k| self.has_bsdf(k))
     }
 
-    /// Whether some light is a delta light (point, spot or directional): no eye subpath can
-    /// hit one, so where it shines through a delta vertex (a caustic seen on a diffuse
-    /// surface), light tracing (t = 1) is the only technique that finds the path.
+    /// Whether some light is a delta light (point, spot or directional), one that no eye
+    /// subpath can hit.
     pub fn has_delta_lights(&self) -> bool {
         self.lights & 0b1110 != 0
     }

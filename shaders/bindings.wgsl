@@ -2,16 +2,17 @@
 // once) and the per-wave parameters; group 1 is the per-iteration path state. The Rust side
 // that creates them is src/gpu/pipelines.rs.
 
-// A node of the 4-wide BVH, quantised (src/scene/bvh_quantized.rs): the grid its children's
-// boxes are stored on (origin in xyz as f32 bits, the steps' f32 exponents in bytes 0–2 of w),
-// per child what the traversal pushes (an interior node index, a leaf as LEAF_FLAG | first << 3
-// | (count − 1), or WIDE_EMPTY), and the boxes' bounds as bytes, child i in byte i: minima
-// x, y, z in q_lo.xyz and maxima in q_hi.xyz.
+// A node of the 4-wide BVH in 48 bytes, three loads (src/scene/bvh_quantized.rs): the grid its
+// children's boxes are stored on (origin in grid.xyz as f32 bits, the steps' f32 exponents in
+// bytes 0–2 of grid.w), the boxes' bounds as bytes, child i in byte i (minima x, y, z in
+// q_lo.xyz, maxima in q_lo.w, q_hi_base.xy), and the children: the first interior child's node
+// index in q_hi_base.z and the first leaf triangle in q_hi_base.w (28 bits each), each child's
+// kind (0 empty, 1–8 a leaf of that many triangles, 15 interior) in the nibbles of grid.w's
+// byte 3 (children 0, 1) and the top 4 bits of q_hi_base.zw (children 2, 3).
 struct QuantizedNode {
     grid: vec4<u32>,
-    entry: vec4<u32>,
     q_lo: vec4<u32>,
-    q_hi: vec4<u32>,
+    q_hi_base: vec4<u32>,
 }
 
 // The per-wave parameters are a read-only storage buffer, not a uniform one. Mesa's lavapipe

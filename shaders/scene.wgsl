@@ -3,7 +3,6 @@
 
 // TRAVERSAL_STACK, the stack's entries, is declared before this module by src/gpu/shaders.rs:
 // the scene's own bound (WideBvh::traversal_stack), not the 64 that any tree keeps within.
-const WIDE_EMPTY: u32 = 0xffffffffu;
 // A leaf on the stack: LEAF_FLAG | first triangle << 3 | (triangles − 1).
 const LEAF_FLAG: u32 = 0x80000000u;
 
@@ -30,19 +29,41 @@ fn grid_bounds(word: u32, origin: f32, step: f32) -> vec4<f32> {
 // where the ray misses its box within t_max (or the slot is empty). The exit distance is
 // widened by 1 + 2γ(3), so the test stays conservative in floating point (pbrt-v4 §6.8); the
 // decoded boxes hold the exact ones (bvh_quantized.rs).
-fn intersect_children(n: QuantizedNode, org: vec3<f32>, inv_dir: vec3<f32>, t_max: f32) -> vec4<f32> {
+fn intersect_children(n: QuantizedNode, kinds: vec4<u32>, org: vec3<f32>, inv_dir: vec3<f32>, t_max: f32) -> vec4<f32> {
     let origin = bitcast<vec3<f32>>(n.grid.xyz);
     let step = bitcast<vec3<f32>>(((vec3<u32>(n.grid.w) >> vec3<u32>(0u, 8u, 16u)) & vec3<u32>(0xffu)) << vec3<u32>(23u));
     let tx0 = (grid_bounds(n.q_lo.x, origin.x, step.x) - org.x) * inv_dir.x;
-    let tx1 = (grid_bounds(n.q_hi.x, origin.x, step.x) - org.x) * inv_dir.x;
+    let tx1 = (grid_bounds(n.q_lo.w, origin.x, step.x) - org.x) * inv_dir.x;
     let ty0 = (grid_bounds(n.q_lo.y, origin.y, step.y) - org.y) * inv_dir.y;
-    let ty1 = (grid_bounds(n.q_hi.y, origin.y, step.y) - org.y) * inv_dir.y;
+    let ty1 = (grid_bounds(n.q_hi_base.x, origin.y, step.y) - org.y) * inv_dir.y;
     let tz0 = (grid_bounds(n.q_lo.z, origin.z, step.z) - org.z) * inv_dir.z;
-    let tz1 = (grid_bounds(n.q_hi.z, origin.z, step.z) - org.z) * inv_dir.z;
+    let tz1 = (grid_bounds(n.q_hi_base.y, origin.z, step.z) - org.z) * inv_dir.z;
     let enter = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec4<f32>(0.0)));
     let exit = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec4<f32>(t_max))) * 1.0000004;
-    let hit = (enter <= exit) & (n.entry != vec4<u32>(WIDE_EMPTY));
+    let hit = (enter <= exit) & (kinds != vec4<u32>(0u));
     return select(vec4<f32>(F32_MAX), enter, hit);
+}
+
+// The four children's kinds (0 empty, 1–8 a leaf of that many triangles, KIND_INTERIOR).
+const KIND_INTERIOR: u32 = 15u;
+fn child_kinds(n: QuantizedNode) -> vec4<u32> {
+    return vec4<u32>(n.grid.w >> 24u, n.grid.w >> 28u, n.q_hi_base.z >> 28u, n.q_hi_base.w >> 28u) & vec4<u32>(15u);
+}
+
+// What the traversal pushes for each child, from the node's two bases (bvh_quantized.rs): an
+// interior child is the first interior node plus the interior children before it, a leaf
+// LEAF_FLAG | first << 3 | (count − 1), its first triangle after the leaves before it. Empty
+// slots are never pushed (intersect_children misses them), so their entries do not matter.
+fn child_entries(n: QuantizedNode, kinds: vec4<u32>) -> vec4<u32> {
+    let interior = kinds == vec4<u32>(KIND_INTERIOR);
+    let ones = select(vec4<u32>(0u), vec4<u32>(1u), interior);
+    let counts = select(kinds, vec4<u32>(0u), interior);
+    // Exclusive prefix sums over the four slots.
+    let node_before = vec4<u32>(0u, ones.x, ones.x + ones.y, ones.x + ones.y + ones.z);
+    let tri_before = vec4<u32>(0u, counts.x, counts.x + counts.y, counts.x + counts.y + counts.z);
+    let node = vec4<u32>(n.q_hi_base.z & 0x0fffffffu) + node_before;
+    let first = vec4<u32>(n.q_hi_base.w & 0x0fffffffu) + tri_before;
+    return select(vec4<u32>(LEAF_FLAG) | (first << vec4<u32>(3u)) | (counts - vec4<u32>(1u)), node, interior);
 }
 
 // Closest hit in (0, t_max), or tri = INVALID. With `any_hit` it returns the first hit found
@@ -81,8 +102,9 @@ fn trace_ray(org: vec3<f32>, dir: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hi
     loop {
         while live && (entry & LEAF_FLAG) == 0u {
             let n = bvh_node(entry);
-            let t = intersect_children(n, org, inv_dir, hit.t);
-            let e = n.entry;
+            let kinds = child_kinds(n);
+            let t = intersect_children(n, kinds, org, inv_dir, hit.t);
+            let e = child_entries(n, kinds);
             var t0 = t.x;
             var t1 = t.y;
             var t2 = t.z;

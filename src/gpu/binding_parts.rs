@@ -74,10 +74,10 @@ impl SplitArray {
         }
     }
 
-    /// Bytes per element (a QuantizedNode is 64; the rest are vec4s).
+    /// Bytes per element (a QuantizedNode is 48; the rest are vec4s).
     pub fn element_bytes(self) -> u64 {
         match self {
-            SplitArray::BvhNodes => 64,
+            SplitArray::BvhNodes => 48,
             SplitArray::TriGeometry | SplitArray::TriNormals | SplitArray::SurfaceData => 16,
         }
     }
@@ -267,14 +267,14 @@ mod tests {
 
     #[test]
     fn big_arrays_are_cut_into_power_of_two_parts() {
-        // 1000 B limit: 15 nodes (→ 8 per part), 62 vec4s (→ 32).
-        let p = BindingParts::plan([18, 65, 32, 75], 1000, "limit", 10).unwrap();
+        // 1000 B limit: 20 nodes (→ 16 per part), 62 vec4s (→ 32).
+        let p = BindingParts::plan([36, 65, 32, 75], 1000, "limit", 10).unwrap();
         assert_eq!(
             (
                 p.parts(SplitArray::BvhNodes),
                 p.elements_per_part(SplitArray::BvhNodes)
             ),
-            (3, 8)
+            (3, 16)
         );
         assert_eq!(p.parts(SplitArray::TriGeometry), 3);
         assert_eq!(p.parts(SplitArray::TriNormals), 1);
@@ -293,17 +293,17 @@ mod tests {
         .collect();
         assert_eq!(b, (6..12).collect::<Vec<_>>());
         assert_eq!(p.binding(SplitArray::TriNormals, 0), 3);
-        let data = vec![0u8; 18 * 64];
+        let data = vec![0u8; 36 * 48];
         let parts = p.split(SplitArray::BvhNodes, &data);
         assert_eq!(
             parts.iter().map(|d| d.len()).collect::<Vec<_>>(),
-            [512, 512, 128]
+            [768, 768, 192]
         );
     }
 
     #[test]
     fn too_many_parts_is_a_clear_error() {
-        let e = BindingParts::plan([18, 65, 32, 75], 1000, "the binding cap", 5).unwrap_err();
+        let e = BindingParts::plan([36, 65, 32, 75], 1000, "the binding cap", 5).unwrap_err();
         for w in [
             "bvh_nodes",
             "3 parts",
@@ -317,7 +317,7 @@ mod tests {
 
     #[test]
     fn the_generated_wgsl_validates_and_picks_parts_by_the_high_bits() {
-        let p = BindingParts::plan([18, 65, 32, 75], 1000, "limit", 10).unwrap();
+        let p = BindingParts::plan([36, 65, 32, 75], 1000, "limit", 10).unwrap();
         let src = format!(
             "{}\n{}\n{}",
             crate::gpu::shaders::modules::COMMON,
@@ -326,7 +326,7 @@ mod tests {
         );
         crate::gpu::shaders::validated_module(&src, Default::default());
         let w = p.wgsl();
-        assert!(w.contains("let part = i >> 3u;"), "{w}");
+        assert!(w.contains("let part = i >> 4u;"), "{w}");
         assert!(w.contains("return bvh_nodes_2[j];"), "{w}");
         assert!(
             w.contains("@group(0) @binding(11) var<storage, read> surface_data_2"),

@@ -236,9 +236,8 @@ mod tests {
             &src,
             &[
                 ("grid", offset_of!(QuantizedNode, grid)),
-                ("entry", offset_of!(QuantizedNode, entry)),
                 ("q_lo", offset_of!(QuantizedNode, q)),
-                ("q_hi", offset_of!(QuantizedNode, q) + 16),
+                ("q_hi_base", offset_of!(QuantizedNode, q) + 16),
             ],
             size_of::<QuantizedNode>(),
         );

@@ -291,7 +291,7 @@ mod tests {
     #[test]
     fn every_pass_validates_with_naga() {
         // Whole arrays, and every split array in several parts.
-        let split = BindingParts::plan([18, 65, 65, 65], 1000, "limit", 20).unwrap();
+        let split = BindingParts::plan([36, 65, 65, 65], 1000, "limit", 20).unwrap();
         assert_eq!(split.extra_bindings(), 8);
         for (pass, splat, strategies, parts) in Pass::ALL.into_iter().flat_map(|p| {
             [SplatMode::Float, SplatMode::Fixed]

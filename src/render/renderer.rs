@@ -160,14 +160,14 @@ impl Renderer {
         ctx: &GpuContext,
         scene: &Scene,
         settings: RenderSettings,
-        bvh: Bvh,
+        mut bvh: Bvh,
     ) -> Result<Renderer> {
         let device = ctx.device.clone();
         let queue = ctx.queue.clone();
         let limits = device.limits();
         setup::check_settings(&settings)?;
         let splat_mode = setup::splat_mode(&device, settings.splat)?;
-        let wide = setup::wide_bvh(scene, &bvh)?;
+        let wide = setup::wide_bvh(scene, &mut bvh)?;
         let light_set = setup::build_lights(scene);
         let scene_buffers = SceneBuffers::upload(&device, scene, &bvh, &wide, &light_set)?;
         // Model only what the scene needs: its BSDF and light kinds pick the kernels, and a

@@ -72,8 +72,9 @@ pub(super) fn build_bvh(scene: &Scene) -> Bvh {
     Bvh::build(&scene.triangle_list())
 }
 
-/// The wide BVH the GPU traverses, collapsed from `bvh`.
-pub(super) fn wide_bvh(scene: &Scene, bvh: &Bvh) -> Result<WideBvh> {
+/// The wide BVH the GPU traverses, collapsed from `bvh` (whose triangles it reorders so that
+/// each wide node's leaves are adjacent).
+pub(super) fn wide_bvh(scene: &Scene, bvh: &mut Bvh) -> Result<WideBvh> {
     log::info!(
         "BVH: {} triangles, {} nodes, depth {}, SAH cost {:.2}, built in {:.1} ms",
         bvh.triangle_order.len(),

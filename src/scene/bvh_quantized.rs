@@ -1,42 +1,59 @@
-//! The GPU's encoding of the wide BVH: each [`WideNode`] in 64 bytes rather than 128, its
+//! The GPU's encoding of the wide BVH: each [`WideNode`] in 48 bytes rather than 128, its
 //! children's boxes quantised to 8 bits per coordinate on a grid spanned by the node's own
 //! box (Ylitie, Karras & Laine, "Efficient incoherent ray traversal on GPUs through
-//! compressed wide BVHs", HPG 2017, §3.1, here with four children and one byte per bound).
+//! compressed wide BVHs", HPG 2017, §3.1, here with four children and one byte per bound),
+//! and its children addressed from two base indices, as there (the collapse makes a node's
+//! interior children and its leaves' triangles consecutive, bvh_wide.rs).
 //!
-//! Half the bytes per node is half the loads per node visit, and on SIMD backends such as
-//! lavapipe each load with a per-lane address is a gather: the traversal's most expensive
-//! operation. Decoding a box is a few `vec4` shifts and multiply-adds.
+//! Fewer bytes per node is fewer loads per node visit, and on SIMD backends such as lavapipe
+//! each load with a per-lane address is a gather (a loop over the lanes on lavapipe): the
+//! traversal's most expensive operation. 48 bytes are three `vec4` loads where the 64-byte
+//! node with four explicit child entries took four. Decoding a box is a few `vec4` shifts
+//! and multiply-adds, the children's entries a prefix sum over four.
 //!
-//! # Layout (`QuantizedNode` in bindings.wgsl)
+//! # Layout (`QuantizedNode` in bindings.wgsl: `grid`, `q_lo`, `q_hi_base`)
 //!
 //! - `grid`: the grid's origin (the node's box minimum) as f32 bits in x, y, z; in w, bytes
 //!   0–2 are the biased f32 exponents of the grid's step per axis (a power of two, so that a
-//!   step times a byte is exact).
-//! - `entry`: per child, what the traversal pushes: an interior node's index, a leaf as
-//!   `LEAF_FLAG | first << 3 | (count − 1)`, or [`EMPTY`].
-//! - `q_lo`, `q_hi`: the children's bounds in bytes, child i in byte i of each word: x, y,
-//!   z of the minima, then of the maxima (the fourth word of each is unused).
+//!   step times a byte is exact), and byte 3 holds the kinds of children 0 (low nibble) and
+//!   1 (high nibble).
+//! - `q`: the children's bounds in bytes, child i in byte i of each word: x, y, z of the
+//!   minima, then of the maxima.
+//! - `base`: the node index of the first interior child, then the first triangle of the
+//!   first leaf child, 28 bits each; the kinds of children 2 and 3 in their top 4 bits.
+//!
+//! A child's kind is 0 for an empty slot, n in 1..=8 for a leaf of n triangles, and
+//! [`KIND_INTERIOR`] for an interior node. Interior child i is node `base[0]` + the interior
+//! children before it; leaf i starts at triangle `base[1]` + the triangles of the leaves
+//! before it. [`QuantizedNode::entries`] decodes them as the traversal pushes them.
 //!
 //! A bound decodes as `origin + q · step` in f32: the product is exact and the sum rounds once,
 //! the same on the CPU and in WGSL (fused or not). The encoder picks each byte so that the
 //! decoded box holds the child's box exactly as decoded, so the traversal stays conservative:
 //! quantisation can only add node visits, never lose a hit.
 
-use super::bvh_wide::{EMPTY, LEAF_FLAG, WIDTH, WideNode};
+use super::bvh_wide::{EMPTY, LEAF_FLAG, MAX_TRIANGLES, WIDTH, WideNode};
 
-/// One node of the GPU's wide BVH (64 bytes, `QuantizedNode` in bindings.wgsl).
+/// One node of the GPU's wide BVH (48 bytes, `QuantizedNode` in bindings.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable, PartialEq)]
 pub struct QuantizedNode {
-    /// Origin x, y, z (f32 bits); the step exponents in bytes 0–2 of the last word.
+    /// Origin x, y, z (f32 bits); the step exponents in bytes 0–2 of the last word, the
+    /// kinds of children 0 and 1 in its byte 3.
     pub grid: [u32; 4],
-    /// Per child: node index, packed leaf, or [`EMPTY`].
-    pub entry: [u32; 4],
-    /// Bytes of the bounds (child i in byte i): minima x, y, z, 0, then maxima x, y, z, 0.
-    pub q: [u32; 8],
+    /// Bytes of the bounds (child i in byte i): minima x, y, z, then maxima x, y, z.
+    pub q: [u32; 6],
+    /// First interior child node and first leaf triangle (28 bits each); the kinds of
+    /// children 2 and 3 in the top 4 bits.
+    pub base: [u32; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<QuantizedNode>() == 64);
+const _: () = assert!(std::mem::size_of::<QuantizedNode>() == 48);
+
+/// The kind of an interior child (0 is an empty slot, 1..=8 a leaf of that many triangles).
+pub const KIND_INTERIOR: u32 = 15;
+/// The bits of a base index (28: node and triangle indices stay below [`MAX_TRIANGLES`]).
+const BASE_MASK: u32 = MAX_TRIANGLES - 1;
 
 /// The smallest biased exponent of a step (2^−126, the smallest normal f32).
 const MIN_EXPONENT: u32 = 1;
@@ -94,11 +111,13 @@ fn quantise_up(origin: f32, step: f32, hi: f32) -> u32 {
 }
 
 impl QuantizedNode {
-    /// Encodes `node`: the grid spans the union of its children's boxes.
+    /// Encodes `node`: the grid spans the union of its children's boxes. The node's interior
+    /// children must be consecutive nodes and its leaves consecutive triangles, in slot order,
+    /// and its empty slots last, as [`super::bvh_wide::WideBvh::from_binary`] lays them out.
     pub fn from_wide(node: &WideNode) -> QuantizedNode {
         let slots: Vec<usize> = (0..WIDTH).filter(|&s| node.count[s] != EMPTY).collect();
         let mut grid = [0u32; 4];
-        let mut q = [0u32; 8];
+        let mut q = [0u32; 6];
         for axis in 0..3 {
             let lo = slots
                 .iter()
@@ -120,15 +139,66 @@ impl QuantizedNode {
                 let qlo = quantise_down(lo, step(e), node.lo[axis][s]);
                 let qhi = quantise_up(lo, step(e), node.hi[axis][s]);
                 q[axis] |= qlo << (8 * s);
-                q[4 + axis] |= qhi << (8 * s);
+                q[3 + axis] |= qhi << (8 * s);
             }
         }
-        let entry = std::array::from_fn(|s| match node.count[s] {
+        let kind = |s: usize| match node.count[s] {
+            0 => KIND_INTERIOR,
+            EMPTY => 0,
+            n => n,
+        };
+        let first_of = |interior: bool| {
+            (0..WIDTH)
+                .find(|&s| (node.count[s] == 0) == interior && node.count[s] != EMPTY)
+                .map_or(0, |s| node.child[s])
+        };
+        let mut base = [first_of(true), first_of(false)];
+        assert!(
+            base.iter().all(|&b| b <= BASE_MASK),
+            "a child index over 28 bits: {base:?}"
+        );
+        grid[3] |= (kind(0) | kind(1) << 4) << 24;
+        base[0] |= kind(2) << 28;
+        base[1] |= kind(3) << 28;
+        let encoded = QuantizedNode { grid, q, base };
+        let expected: [u32; WIDTH] = std::array::from_fn(|s| match node.count[s] {
             0 => node.child[s],
             EMPTY => EMPTY,
             n => LEAF_FLAG | (node.child[s] << 3) | (n - 1),
         });
-        QuantizedNode { grid, entry, q }
+        assert_eq!(
+            encoded.entries(),
+            expected,
+            "the node's children are not laid out consecutively: {node:?}"
+        );
+        encoded
+    }
+
+    /// Child `slot`'s kind: 0 empty, 1..=8 a leaf of that many triangles, [`KIND_INTERIOR`].
+    pub fn kind(&self, slot: usize) -> u32 {
+        match slot {
+            0 => (self.grid[3] >> 24) & 15,
+            1 => self.grid[3] >> 28,
+            s => self.base[s - 2] >> 28,
+        }
+    }
+
+    /// Per child, what the traversal pushes, decoded as scene.wgsl does: an interior node's
+    /// index, a leaf as `LEAF_FLAG | first << 3 | (count − 1)`, or [`EMPTY`].
+    pub fn entries(&self) -> [u32; WIDTH] {
+        let mut node = self.base[0] & BASE_MASK;
+        let mut triangle = self.base[1] & BASE_MASK;
+        std::array::from_fn(|s| match self.kind(s) {
+            0 => EMPTY,
+            KIND_INTERIOR => {
+                node += 1;
+                node - 1
+            }
+            n => {
+                triangle += n;
+                LEAF_FLAG | ((triangle - n) << 3) | (n - 1)
+            }
+        })
     }
 
     /// The grid's origin and step on `axis`.
@@ -139,7 +209,7 @@ impl QuantizedNode {
 
     /// Child `slot`'s box (lo, hi) as the GPU decodes it; None for an empty slot.
     pub fn child_box(&self, slot: usize) -> Option<([f32; 3], [f32; 3])> {
-        if self.entry[slot] == EMPTY {
+        if self.kind(slot) == 0 {
             return None;
         }
         let byte = |word: u32| (word >> (8 * slot)) & 0xff;
@@ -148,7 +218,7 @@ impl QuantizedNode {
         for axis in 0..3 {
             let (origin, step) = self.grid(axis);
             lo[axis] = decode(origin, step, byte(self.q[axis]));
-            hi[axis] = decode(origin, step, byte(self.q[4 + axis]));
+            hi[axis] = decode(origin, step, byte(self.q[3 + axis]));
         }
         Some((lo, hi))
     }

@@ -26,10 +26,28 @@ fn node(rng: &mut Rng, k: usize, centre: f64, size: f64) -> WideNode {
             n.lo[axis][s] = a.min(b);
             n.hi[axis][s] = a.max(b);
         }
-        n.child[s] = s as u32 * 7 + 1;
         n.count[s] = s as u32 % 3;
     }
+    lay_out_children(&mut n, 10, 100);
     n
+}
+
+/// Numbers `n`'s children as the collapse does: interior children consecutive from node
+/// `node`, leaves consecutive from triangle `triangle`, in slot order.
+fn lay_out_children(n: &mut WideNode, mut node: u32, mut triangle: u32) {
+    for s in 0..WIDTH {
+        match n.count[s] {
+            EMPTY => {}
+            0 => {
+                n.child[s] = node;
+                node += 1;
+            }
+            c => {
+                n.child[s] = triangle;
+                triangle += c;
+            }
+        }
+    }
 }
 
 #[test]
@@ -108,13 +126,40 @@ fn the_grid_step_fits_the_node() {
 #[test]
 fn entries_pack_what_the_traversal_pushes() {
     let mut rng = Rng(5);
-    let mut n = node(&mut rng, 3, 0.0, 1.0);
-    n.child = [12, 40, 1 << 27, 0];
-    n.count = [0, 8, 1, EMPTY];
+    let mut n = node(&mut rng, 4, 0.0, 1.0);
+    n.count = [8, 0, 1, 0];
+    lay_out_children(&mut n, 12, 40);
     let q = QuantizedNode::from_wide(&n);
-    assert_eq!(q.entry[0], 12);
-    assert_eq!(q.entry[1], LEAF_FLAG | (40 << 3) | 7);
-    assert_eq!(q.entry[2], LEAF_FLAG | (1 << 30));
-    assert_eq!(q.entry[3], EMPTY);
+    assert_eq!(
+        q.entries(),
+        [LEAF_FLAG | (40 << 3) | 7, 12, LEAF_FLAG | (48 << 3), 13]
+    );
+    assert_eq!(q.kind(0), 8);
+    assert_eq!(q.kind(1), KIND_INTERIOR);
+    // The largest indices the 28 bits hold, and an empty slot.
+    let mut n = node(&mut rng, 3, 0.0, 1.0);
+    n.count = [0, 8, 1, EMPTY];
+    lay_out_children(&mut n, (1 << 28) - 1, (1 << 28) - 9);
+    let q = QuantizedNode::from_wide(&n);
+    assert_eq!(
+        q.entries(),
+        [
+            (1 << 28) - 1,
+            LEAF_FLAG | (((1 << 28) - 9) << 3) | 7,
+            LEAF_FLAG | (((1 << 28) - 1) << 3),
+            EMPTY
+        ]
+    );
     assert!(q.child_box(3).is_none());
+    assert!(q.child_box(2).is_some());
+}
+
+#[test]
+#[should_panic(expected = "not laid out consecutively")]
+fn children_that_are_not_consecutive_are_refused() {
+    let mut rng = Rng(6);
+    let mut n = node(&mut rng, 4, 0.0, 1.0);
+    n.count = [0, 2, 0, 1];
+    n.child = [3, 20, 5, 22];
+    QuantizedNode::from_wide(&n);
 }

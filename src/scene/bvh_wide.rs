@@ -6,13 +6,19 @@
 //! # Layout
 //!
 //! [`WideBvh::nodes`] is a flat array of 128-byte [`WideNode`]s, the root at index 0, with
-//! exact boxes; the GPU reads them quantised to 64 bytes (`bvh_quantized.rs`), index for
+//! exact boxes; the GPU reads them quantised to 48 bytes (`bvh_quantized.rs`), index for
 //! index. The boxes are stored per axis across the four children (`lo[axis][child]`), so the
 //! slab test is a handful of `vec4` operations in `shaders/scene.wgsl`. A child is
 //! - an interior node: `count == 0`, `child` = its index in `nodes`;
 //! - a leaf: `count` ≥ 1 triangles from `child`, in the binary BVH's triangle order (the
 //!   order the triangle buffers are uploaded in);
-//! - an empty slot: `count == EMPTY`.
+//! - an empty slot: `count == EMPTY`; empty slots follow the others.
+//!
+//! A node's interior children are consecutive in `nodes` and its leaves' triangles are
+//! consecutive in the triangle order, both in slot order, so that the GPU's node stores two
+//! base indices instead of four child entries (`bvh_quantized.rs`). The collapse allocates
+//! each node's interior children together, and then reorders the binary BVH's triangles
+//! (its `triangle_order` and its leaves) so that each wide node's leaves are adjacent.
 //!
 //! The traversal keeps a stack of [`TRAVERSAL_STACK`] entries (a node index, or a leaf packed
 //! as `LEAF_FLAG | first << 3 | (count − 1)`).
@@ -82,9 +88,11 @@ impl WideBvh {
         self.max_stack.next_multiple_of(8).clamp(8, TRAVERSAL_STACK)
     }
 
-    /// Collapses `bvh`. Fails only for trees the GPU encoding cannot hold: a leaf of more than
+    /// Collapses `bvh`, and reorders its triangles (`triangle_order` and the leaves that
+    /// index it, the same tree otherwise) so that each wide node's leaves are adjacent. Fails
+    /// only for trees the GPU encoding cannot hold: a leaf of more than
     /// [`MAX_LEAF_TRIANGLES`] or a triangle index from [`MAX_TRIANGLES`] on.
-    pub fn from_binary(bvh: &Bvh) -> Result<WideBvh, String> {
+    pub fn from_binary(bvh: &mut Bvh) -> Result<WideBvh, String> {
         if bvh.triangle_order.len() as u64 >= u64::from(MAX_TRIANGLES) {
             return Err(format!(
                 "{} triangles: the wide BVH holds fewer than {MAX_TRIANGLES}",
@@ -109,21 +117,57 @@ impl WideBvh {
             max_stack: 0,
             children: 0,
         };
+        c.nodes.push(empty_node());
         if bvh.nodes[0].is_leaf() {
-            let mut node = empty_node();
-            set_child(&mut node, 0, &bvh.nodes[0], 0);
-            c.nodes.push(node);
+            set_child(
+                &mut c.nodes[0],
+                0,
+                &bvh.nodes[0],
+                bvh.nodes[0].left_or_first,
+            );
             c.children = 1;
         } else {
-            c.collapse(0, 0);
+            c.collapse(0, 0, 0);
         }
         let mean_children = c.children as f64 / c.nodes.len() as f64;
+        let (mut nodes, max_stack) = (c.nodes, c.max_stack);
+        group_leaf_triangles(&mut nodes, bvh);
         Ok(WideBvh {
-            nodes: c.nodes,
-            max_stack: c.max_stack,
+            nodes,
+            max_stack,
             mean_children,
         })
     }
+}
+
+/// Renumbers the triangles so that each wide node's leaves are adjacent, in slot order: a
+/// walk from the root lays out a node's leaf triangles, then its interior children's. The
+/// binary leaves get the same new first triangles, so `bvh` stays the same tree.
+fn group_leaf_triangles(nodes: &mut [WideNode], bvh: &mut Bvh) {
+    let old = std::mem::take(&mut bvh.triangle_order);
+    let mut order = Vec::with_capacity(old.len());
+    // Binary leaves partition the old order, so a leaf is known by its old first triangle.
+    let mut new_first = vec![u32::MAX; old.len()];
+    let mut stack = vec![0usize];
+    while let Some(i) = stack.pop() {
+        let node = &mut nodes[i];
+        for s in 0..WIDTH {
+            let count = node.count[s];
+            if count == 0 {
+                stack.push(node.child[s] as usize);
+            } else if count != EMPTY {
+                let first = node.child[s] as usize;
+                new_first[first] = order.len() as u32;
+                node.child[s] = order.len() as u32;
+                order.extend_from_slice(&old[first..first + count as usize]);
+            }
+        }
+    }
+    for n in bvh.nodes.iter_mut().filter(|n| n.is_leaf()) {
+        n.left_or_first = new_first[n.left_or_first as usize];
+    }
+    debug_assert_eq!(order.len(), old.len());
+    bvh.triangle_order = order;
 }
 
 fn empty_node() -> WideNode {
@@ -188,9 +232,10 @@ impl Collapser<'_> {
         e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
     }
 
-    /// The wide node for binary interior node `b`, reached with `pushed` stack entries above;
-    /// returns its index. Recursion depth is the wide depth, at most [`MAX_DEPTH`].
-    fn collapse(&mut self, b: usize, pushed: u32) -> u32 {
+    /// Fills wide node `index` from binary interior node `b`, reached with `pushed` stack
+    /// entries above: its interior children get consecutive indices, and are then filled the
+    /// same way. Recursion depth is the wide depth, at most [`MAX_DEPTH`].
+    fn collapse(&mut self, b: usize, index: usize, pushed: u32) {
         let l = self.bin[b].left_or_first as usize;
         let mut set = vec![l, l + 1];
         while set.len() < WIDTH {
@@ -213,21 +258,27 @@ impl Collapser<'_> {
             let xl = self.bin[x].left_or_first as usize;
             set.extend([xl, xl + 1]);
         }
-        let index = self.nodes.len();
-        self.nodes.push(empty_node());
         let k = set.len() as u32;
         self.children += set.len();
         self.max_stack = self.max_stack.max(pushed + k - 1);
+        let first_child = self.nodes.len();
+        let mut next = first_child;
         for (slot, &x) in set.iter().enumerate() {
-            let child = if self.bin[x].is_leaf() {
-                self.bin[x].left_or_first
-            } else {
-                self.collapse(x, pushed + k - 1)
-            };
             let b = self.bin[x];
+            let child = if b.is_leaf() {
+                b.left_or_first
+            } else {
+                self.nodes.push(empty_node());
+                next += 1;
+                (next - 1) as u32
+            };
             set_child(&mut self.nodes[index], slot, &b, child);
         }
-        index as u32
+        let bin = self.bin;
+        let interior = set.iter().copied().filter(|&x| !bin[x].is_leaf());
+        for (i, x) in interior.enumerate() {
+            self.collapse(x, first_child + i, pushed + k - 1);
+        }
     }
 }
 

@@ -60,6 +60,12 @@ fn leaves(bvh: &Bvh, wide: &WideBvh) -> (Vec<Leaf>, Vec<Leaf>) {
 
 /// Checks the structure and returns the largest Σ(k − 1) over root-to-node paths.
 fn validate(bvh: &Bvh, wide: &WideBvh, tris: &[[Vec3; 3]]) -> u32 {
+    let mut order = bvh.triangle_order.clone();
+    order.sort();
+    assert!(
+        order.iter().copied().eq(0..tris.len() as u32),
+        "the reordered triangles are not a permutation"
+    );
     let (b, w) = leaves(bvh, wide);
     assert_eq!(b, w, "the wide tree must keep the binary leaves");
     // Every child box holds the triangles below it; every node but the root is reached once.
@@ -162,7 +168,7 @@ fn traverse(
                     exit = exit.min(t0.max(t1));
                 }
                 if enter <= exit * (1.0 + 1e-9) {
-                    hits.push((enter, n.entry[s]));
+                    hits.push((enter, n.entries()[s]));
                 }
             }
             hits.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -221,8 +227,8 @@ fn collapsed_soups_keep_the_leaves_and_traverse_like_brute_force() {
     let mut rng = Rng(7);
     for n in [1, 2, 3, 5, 17, 300, 3000] {
         let tris = soup(&mut rng, n);
-        let bvh = Bvh::build(&tris);
-        let wide = WideBvh::from_binary(&bvh).unwrap();
+        let mut bvh = Bvh::build(&tris);
+        let wide = WideBvh::from_binary(&mut bvh).unwrap();
         validate(&bvh, &wide, &tris);
         if n >= 300 {
             // Mostly full nodes (leaves cannot be expanded, so not all are).
@@ -251,12 +257,12 @@ fn collapsed_soups_keep_the_leaves_and_traverse_like_brute_force() {
 fn a_tree_at_the_depth_guard_collapses_within_the_stack() {
     let mut rng = Rng(99);
     let tris = geometric_spacing(&mut rng);
-    let bvh = Bvh::build(&tris);
+    let mut bvh = Bvh::build(&tris);
     assert!(
         bvh.depth > 48,
         "the input no longer reaches the depth guard"
     );
-    let wide = WideBvh::from_binary(&bvh).unwrap();
+    let wide = WideBvh::from_binary(&mut bvh).unwrap();
     let worst = validate(&bvh, &wide, &tris);
     eprintln!(
         "binary depth {}, wide stack bound {worst}, {:.2} children per node",
@@ -271,6 +277,6 @@ fn trees_the_encoding_cannot_hold_are_refused() {
     let mut bvh = Bvh::build(&tris);
     bvh.nodes[0].count = MAX_LEAF_TRIANGLES + 1;
     bvh.nodes.truncate(1);
-    let err = WideBvh::from_binary(&bvh).unwrap_err();
+    let err = WideBvh::from_binary(&mut bvh).unwrap_err();
     assert!(err.contains("leaf of 9 triangles"), "{err}");
 }

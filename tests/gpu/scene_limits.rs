@@ -40,8 +40,8 @@ fn small_context(mib: u32, buffers_per_stage: Option<u32>) -> GpuContext {
 
 /// The binary and wide BVH and the lights that `SceneBuffers::upload` takes.
 fn scene_trees(scene: &Scene) -> (Bvh, WideBvh, LightSet) {
-    let bvh = Bvh::build(&scene.triangle_list());
-    let wide = WideBvh::from_binary(&bvh).unwrap();
+    let mut bvh = Bvh::build(&scene.triangle_list());
+    let wide = WideBvh::from_binary(&mut bvh).unwrap();
     (bvh, wide, LightSet::build(scene))
 }
 

@@ -5,6 +5,7 @@ use crate::harness::{TestRng, run_pure, run_with_scene, scene_renderer};
 use crate::scenes;
 use bidir::scene::BsdfKind;
 use bidir::scene::bvh::{Bvh, intersect_brute_force};
+use bidir::scene::bvh_wide::WideBvh;
 use glam::Vec3;
 
 /// Rays aimed at the shared edges and vertices of a fan of triangles never slip through.
@@ -111,7 +112,9 @@ fn gpu_bvh_traversal_matches_brute_force() {
         None,
     );
     let renderer = scene_renderer(&scene);
-    let bvh = Bvh::build(&tris);
+    // The renderer's triangle order: the same deterministic build, reordered for the wide BVH.
+    let mut bvh = Bvh::build(&tris);
+    WideBvh::from_binary(&mut bvh).unwrap();
     let mut inputs = Vec::new();
     for _ in 0..4000 {
         let o = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * 6.0 - 3.0;
@@ -160,7 +163,6 @@ fn gpu_bvh_traversal_matches_brute_force() {
                 let gpu_orig = if gpu_tri == u32::MAX {
                     u32::MAX
                 } else {
-                    // The renderer packs triangles in the order of the same deterministic build.
                     bvh.triangle_order[gpu_tri as usize]
                 };
                 if gpu_orig != tri {

@@ -24,7 +24,7 @@
 //!   wrap T, bit 4 bilinear)];
 //! - the texels, RGBA8 (R in the low byte), row 0 at the top.
 //!
-//! `tri_attributes`, 5 × vec4<u32> per triangle in BVH order: uv0 of corners 0, 1, 2 and uv1
+//! `tri_attributes`, 5 × `vec4<u32>` per triangle in BVH order: uv0 of corners 0, 1, 2 and uv1
 //! of corners 0, 1, 2 (f32 bits, 12 words); the three corners' colours (unorm8 RGBA) and a
 //! word of tangent flags (bit k: corner k has a tangent, bit 3: its bitangent sign is −1);
 //! the three corners' tangents (octahedral) and a zero.

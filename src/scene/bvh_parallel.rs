@@ -6,7 +6,8 @@
 //! (`bvh_tests.rs` checks it). On this 2-core machine a 10.5 M-triangle build went from
 //! 8.4 s to 5.7 s (docs/size_sweep.py level 9; SAH cost 26.62 both times).
 
-use super::bvh::{Box3, Builder, BvhNode, Split, Task};
+use super::bvh::BvhNode;
+use super::bvh_build::{Box3, Builder, Split, Task};
 use glam::Vec3A;
 
 /// Below this many triangles a subtree is built serially (a rayon task costs microseconds;

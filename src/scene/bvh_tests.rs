@@ -3,6 +3,7 @@ use std::collections::HashMap;
 use glam::{DQuat, DVec3, Vec3};
 
 use super::*;
+use crate::scene::bvh_build::Builder;
 
 /// splitmix64: a small deterministic generator for the tests (the wide and quantised BVH
 /// tests use it too).

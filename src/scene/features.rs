@@ -28,10 +28,10 @@ const LIGHT_CONSTANTS: [&str; 5] = [
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FeatureSet {
-    /// Bit i: BSDF_CONSTANTS[i] occurs on some triangle. A metallic-roughness material
+    /// Bit i: `BSDF_CONSTANTS[i]` occurs on some triangle. A metallic-roughness material
     /// that transmits sets the rough dielectric's bit too: it uses that code.
     pub bsdfs: u16,
-    /// Bit i: LIGHT_CONSTANTS[i] is among the lights with positive power.
+    /// Bit i: `LIGHT_CONSTANTS[i]` is among the lights with positive power.
     pub lights: u8,
     /// Some surface reflects or transmits light (a non-black base colour, or a dielectric).
     /// Without one, no path has a second segment.

@@ -5,6 +5,7 @@
 
 pub mod builtin;
 pub mod bvh;
+mod bvh_build;
 mod bvh_parallel;
 pub mod bvh_quantized;
 pub mod bvh_wide;

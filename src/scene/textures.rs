@@ -101,7 +101,7 @@ impl Texture {
 pub struct TextureRef {
     pub texture: u32,
     pub texcoord: u32,
-    /// Rows of the affine transform: uv'.x = t[0]·u + t[1]·v + t[2], uv'.y = t[3]·u + t[4]·v + t[5].
+    /// Rows of the affine transform: `uv'.x = t[0]·u + t[1]·v + t[2]`, `uv'.y = t[3]·u + t[4]·v + t[5]`.
     pub transform: [f32; 6],
 }
 
@@ -141,7 +141,7 @@ pub struct MaterialTextures {
     pub base_color: Option<TextureRef>,
     /// G = roughness, B = metallic, times their factors.
     pub metallic_roughness: Option<TextureRef>,
-    /// Tangent-space normal (linear, [0,1] → [−1,1]) and its `scale` for x and y.
+    /// Tangent-space normal (linear, `[0, 1]` → `[−1, 1]`) and its `scale` for x and y.
     pub normal: Option<(TextureRef, f32)>,
     /// sRGB emission, times emissiveFactor × emissive strength.
     pub emissive: Option<TextureRef>,

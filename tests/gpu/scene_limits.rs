@@ -73,7 +73,7 @@ fn a_scene_over_the_binding_limits_is_a_clear_error() {
     for w in [
         "cornell_spheres",
         "does not fit the GPU",
-        "bvh_nodes would need 2.6 MiB in 3 parts",
+        "bvh_nodes would need 2.0 MiB in 3 parts",
         "tri_geometry",
         "max_storage_buffer_binding_size of 1.0 MiB",
         "max_storage_buffers_per_shader_stage leaves 4",
@@ -84,7 +84,8 @@ fn a_scene_over_the_binding_limits_is_a_clear_error() {
 
 /// A bumpy 128 × 128 floor (32 768 triangles) under a 1024² base-colour texture, lit by a
 /// point light: its triangles, vertex attributes and texels each need several 1 MiB
-/// bindings, where the Cornell box splits its BVH, triangles and normals over 2 MiB ones.
+/// bindings, as the Cornell box splits its BVH (2.0 MiB of 48-byte nodes), triangles and
+/// normals.
 fn textured_terrain() -> Scene {
     const N: usize = 128;
     const T: u32 = 1024;
@@ -167,7 +168,7 @@ fn a_scene_split_over_small_bindings_renders_the_same_image_bit_for_bit() {
     let cornell = default_scene(&LoadOptions::default()).unwrap();
     let terrain = textured_terrain();
     let mut split = [false; SplitArray::ALL.len()];
-    for (scene, mib) in [(&cornell, 2), (&terrain, 1)] {
+    for (scene, mib) in [(&cornell, 1), (&terrain, 1)] {
         let small = small_context(mib, None);
         let (whole, a) = render(ctx(), scene);
         let (parts, b) = render(&small, scene);

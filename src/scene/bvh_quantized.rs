@@ -113,7 +113,8 @@ fn quantise_up(origin: f32, step: f32, hi: f32) -> u32 {
 impl QuantizedNode {
     /// Encodes `node`: the grid spans the union of its children's boxes. The node's interior
     /// children must be consecutive nodes and its leaves consecutive triangles, in slot order,
-    /// and its empty slots last, as [`super::bvh_wide::WideBvh::from_binary`] lays them out.
+    /// as [`super::bvh_wide::WideBvh::from_binary`] lays them out (checked: a node that is not
+    /// is a bug, and panics here).
     pub fn from_wide(node: &WideNode) -> QuantizedNode {
         let slots: Vec<usize> = (0..WIDTH).filter(|&s| node.count[s] != EMPTY).collect();
         let mut grid = [0u32; 4];

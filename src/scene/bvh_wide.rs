@@ -262,15 +262,13 @@ impl Collapser<'_> {
         self.children += set.len();
         self.max_stack = self.max_stack.max(pushed + k - 1);
         let first_child = self.nodes.len();
-        let mut next = first_child;
         for (slot, &x) in set.iter().enumerate() {
             let b = self.bin[x];
             let child = if b.is_leaf() {
                 b.left_or_first
             } else {
                 self.nodes.push(empty_node());
-                next += 1;
-                (next - 1) as u32
+                (self.nodes.len() - 1) as u32
             };
             set_child(&mut self.nodes[index], slot, &b, child);
         }

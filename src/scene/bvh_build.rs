@@ -134,21 +134,26 @@ pub(super) struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    /// Builds the whole tree over `order`, its root at `depth`, depth first: a node's two
-    /// children are adjacent and the left subtree is numbered before the right one.
-    pub fn run(&mut self, depth: u32) {
+    /// The task of the root, node 0 over the whole of `order`, at `depth`.
+    pub fn root_task(&self, depth: u32) -> Task {
         let n = self.order.len();
-        self.nodes.push(bytemuck::Zeroable::zeroed());
         let (bounds, centroid_bounds) = self.range_bounds(0, n);
-        // Depth-first; the stack holds at most one pending sibling per level.
-        let mut stack = vec![Task {
+        Task {
             node: 0,
             start: 0,
             end: n,
             depth,
             bounds,
             centroid_bounds,
-        }];
+        }
+    }
+
+    /// Builds the whole tree over `order`, its root at `depth`, depth first: a node's two
+    /// children are adjacent and the left subtree is numbered before the right one.
+    pub fn run(&mut self, depth: u32) {
+        self.nodes.push(bytemuck::Zeroable::zeroed());
+        // Depth-first; the stack holds at most one pending sibling per level.
+        let mut stack = vec![self.root_task(depth)];
         while let Some(task) = stack.pop() {
             let split = self.choose_split(&task);
             let left_index = self.nodes.len();

@@ -7,7 +7,7 @@
 //! 8.4 s to 5.7 s (docs/size_sweep.py level 9; SAH cost 26.62 both times).
 
 use super::bvh::BvhNode;
-use super::bvh_build::{Box3, Builder, Split, Task};
+use super::bvh_build::{Box3, Builder, Split};
 use glam::Vec3A;
 
 /// Below this many triangles a subtree is built serially (a rayon task costs microseconds;
@@ -43,15 +43,7 @@ pub(super) fn build_subtree(
         builder.nodes.reserve(2 * n - 1);
         return serial(builder, depth);
     }
-    let (bounds, centroid_bounds) = builder.range_bounds(0, n);
-    let task = Task {
-        node: 0,
-        start: 0,
-        end: n,
-        depth,
-        bounds,
-        centroid_bounds,
-    };
+    let task = builder.root_task(depth);
     let mid = match builder.choose_split(&task) {
         Split::Inner { mid, .. } => mid,
         // Too deep or not worth splitting: the serial builder decides the same again.
@@ -63,7 +55,7 @@ pub(super) fn build_subtree(
         || build_subtree(tri_bounds, centroids, left_order, depth + 1),
         || build_subtree(tri_bounds, centroids, right_order, depth + 1),
     );
-    stitch(bounds, left, right, mid as u32)
+    stitch(task.bounds, left, right, mid as u32)
 }
 
 /// Both halves at once on rayon's pool; one after the other where there are no threads

@@ -21,8 +21,12 @@ const SHADOW_BATCH: u32 = 8u;
 // the connections that matter least. No roulette before a pixel has a mean.
 const RR_CONNECTION_SHARE: f32 = 0.1;
 
-fn connection_survival(pixel: u32, c: vec3<f32>) -> f32 {
-    let threshold = RR_CONNECTION_SHARE * luminance(accumulation[pixel].rgb);
+// The roulette's threshold for `pixel`, read once per eye vertex rather than per connection.
+fn connection_threshold(pixel: u32) -> f32 {
+    return RR_CONNECTION_SHARE * luminance(accumulation[pixel].rgb);
+}
+
+fn connection_survival(threshold: f32, c: vec3<f32>) -> f32 {
     let worth = luminance(c);
     if !(threshold > 0.0) || worth >= threshold {
         return 1.0;
@@ -32,7 +36,7 @@ fn connection_survival(pixel: u32, c: vec3<f32>) -> f32 {
 
 // s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point); u: uniform, for
 // the roulette.
-fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s: u32, u: f32) -> ShadowQuery {
+fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, threshold: f32, s: u32, u: f32) -> ShadowQuery {
     let l = vertex_bsdf(lv);
     let d = l.p - e.p;
     let dist2 = dot(d, d);
@@ -67,7 +71,7 @@ fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, pixel: u32, s:
     if !(w > 0.0) {
         return NO_QUERY;
     }
-    let q = connection_survival(pixel, unweighted * w);
+    let q = connection_survival(threshold, unweighted * w);
     if u >= q {
         return NO_QUERY;
     }
@@ -116,6 +120,7 @@ fn connect_eye_vertices(
     var last = 0u;
     var lbase = 0u;
     var u0 = 0.0;
+    var threshold = 0.0;
     if connectable {
         b = vertex_bsdf(v);
         if params.light_path_count > 0u {
@@ -127,6 +132,7 @@ fn connect_eye_vertices(
             // is uniform, which is all the roulette needs.
             var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
             u0 = rng_1d(&rr);
+            threshold = connection_threshold(pixel);
         }
     }
     shadow_queue_clear(lid);
@@ -137,7 +143,7 @@ fn connect_eye_vertices(
         while n < SHADOW_BATCH && j < last {
             let lv = light_vertices[lbase + j];
             if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
-                let q = connection_query(v, b, lv, pixel, j + 1u, fract(u0 + f32(j) * 0.618034));
+                let q = connection_query(v, b, lv, threshold, j + 1u, fract(u0 + f32(j) * 0.618034));
                 if q.s != 0u {
                     queries[n] = q;
                     n += 1u;

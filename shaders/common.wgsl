@@ -143,7 +143,7 @@ struct FrameParams {
     alias_base: u32,         // scene_tables: first vec4 of the lights' alias table
     environment_base: u32,   // scene_tables: first vec4 of the environment map
     attributes_base: u32,    // surface_data: first vec4 of the triangles' attributes
-    pad1: u32,
+    connections: u32,        // BPT: light vertices each eye vertex connects to (0: all)
 }
 
 // Algorithms (src/render/mod.rs Algorithm): which passes run and which techniques compete.

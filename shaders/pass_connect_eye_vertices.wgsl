@@ -2,8 +2,8 @@
 // techniques with s ≥ 2 whose last eye vertex is this one to what the eye pass left in
 // contributions (s = 0 and s = 1, direct_techniques.wgsl): for an eye vertex at depth k
 // (t = k + 1 vertices with the camera), a connection to light vertex s − 1 of the light
-// subpath paired with this pixel, with a shadow ray, for every s with k + s ≤ max_depth.
-// t = 1 is the splat pass's job.
+// subpath paired with this pixel, with a shadow ray, for every s with k + s ≤ max_depth, or
+// for params.connections of them drawn at random (below). t = 1 is the splat pass's job.
 // Each connection with a shadow ray first becomes a ShadowQuery, held in a batch of up to
 // SHADOW_BATCH. The workgroup then traces all its batches together, packed into its first
 // lanes (shadow_ray_queue.wgsl), and each invocation adds its unoccluded techniques; a path
@@ -34,9 +34,10 @@ fn connection_survival(threshold: f32, c: vec3<f32>) -> f32 {
     return worth / threshold;
 }
 
-// s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point); u: uniform, for
+// s ≥ 2: eye vertex v connected to light vertex lv (not the emitter point), its contribution
+// multiplied by `scale` (the connection's inverse selection probability); u: uniform, for
 // the roulette.
-fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, threshold: f32, s: u32, u: f32) -> ShadowQuery {
+fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, scale: f32, threshold: f32, s: u32, u: f32) -> ShadowQuery {
     let l = vertex_bsdf(lv);
     let d = l.p - e.p;
     let dist2 = dot(d, d);
@@ -57,7 +58,7 @@ fn connection_query(v: PathVertex, e: VertexBsdf, lv: PathVertex, threshold: f32
     let f_e = bsdf_eval_cos(e.m, e_wo, e_wi, e.front, MODE_RADIANCE);
     let l_wo = to_local(l.frame, l.wo);
     let f_l = bsdf_eval_cos(l.m, l_wo, l_wi, l.front, MODE_IMPORTANCE) * shading_normal_correction(l.wo, -dir, l.ns, l.ng);
-    let unweighted = v.throughput.rgb * f_e * lv.throughput.rgb * f_l / dist2;
+    let unweighted = scale * v.throughput.rgb * f_e * lv.throughput.rgb * f_l / dist2;
     if max3(unweighted) <= 0.0 {
         return NO_QUERY;
     }
@@ -116,7 +117,11 @@ fn connect_eye_vertices(
     }
     var queries: array<ShadowQuery, SHADOW_BATCH>;
     var n = 0u;
-    var j = 1u;
+    var made = 0u;          // connections evaluated so far
+    var count = 0u;         // connections to evaluate
+    var candidates = 0u;    // light slots 1 ..= candidates
+    var scale = 1.0;
+    var u_pick = 0.0;
     var last = 0u;
     var lbase = 0u;
     var u0 = 0.0;
@@ -133,6 +138,18 @@ fn connect_eye_vertices(
             var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
             u0 = rng_1d(&rr);
             threshold = connection_threshold(pixel);
+            // Connection subsampling: with params.connections = c below the light slots there
+            // are, c of them are drawn stratified (one from each c-th of the slots) and each is
+            // weighted by slots / c, so that every slot's expected weight is 1 and the estimate
+            // stays unbiased, with the MIS weights of full BPT (they still sum to 1 over the
+            // techniques). Setup chooses c (setup::default_bpt_sampling).
+            candidates = select(0u, last - 1u, last > 1u);
+            count = candidates;
+            if params.connections > 0u && params.connections < candidates {
+                count = params.connections;
+                scale = f32(candidates) / f32(count);
+                u_pick = rng_1d(&rr);
+            }
         }
     }
     shadow_queue_clear(lid);
@@ -140,16 +157,20 @@ fn connect_eye_vertices(
     var shadow_rays = 0u;
     loop {
         // Fill this invocation's batch with connections and publish its rays.
-        while n < SHADOW_BATCH && j < last {
+        while n < SHADOW_BATCH && made < count {
+            var j = 1u + made;
+            if count < candidates {
+                j = 1u + min(u32((f32(made) + u_pick) * scale), candidates - 1u);
+            }
             let lv = light_vertices[lbase + j];
             if (lv.normals.w & VERTEX_CONNECTABLE) != 0u {
-                let q = connection_query(v, b, lv, threshold, j + 1u, fract(u0 + f32(j) * 0.618034));
+                let q = connection_query(v, b, lv, scale, threshold, j + 1u, fract(u0 + f32(j) * 0.618034));
                 if q.s != 0u {
                     queries[n] = q;
                     n += 1u;
                 }
             }
-            j += 1u;
+            made += 1u;
         }
         var first = 0u;
         if n > 0u {
@@ -176,7 +197,7 @@ fn connect_eye_vertices(
         shadow_rays += n;
         n = 0u;
         shadow_queue_clear(lid);
-        if j < last {
+        if made < count {
             atomicStore(&more_rounds, 1u);
         }
         // A barrier too: every owner has read its results before the next round's rays.

@@ -86,6 +86,7 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         seed: args.seed,
         mis: args.transport.mis,
         light_paths: args.transport.light_paths,
+        connections: args.transport.connections,
         rr_depth: args.transport.rr_depth,
         ..Default::default()
     };

@@ -148,6 +148,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         rr_depth: args.transport.rr_depth,
         mis: args.transport.mis,
         light_paths: args.transport.light_paths,
+        connections: args.transport.connections,
         splat: match args.splats {
             SplatChoice::Auto => None,
             SplatChoice::Float => Some(SplatMode::Float),

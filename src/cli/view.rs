@@ -76,6 +76,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
         algorithm: args.algo,
         mis: args.transport.mis,
         light_paths: args.transport.light_paths,
+        connections: args.transport.connections,
         rr_depth: args.transport.rr_depth,
         strategies: StrategyImages::Off,
         kernels: KernelFeatures::Scene,

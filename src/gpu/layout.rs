@@ -68,7 +68,8 @@ pub struct FrameParams {
     pub alias_base: u32,
     pub environment_base: u32,
     pub attributes_base: u32,
-    pub pad1: u32,
+    /// BPT's connections per eye vertex (0: to every light vertex).
+    pub connections: u32,
 }
 
 /// `PathVertex` in common.wgsl: one stored eye or light subpath vertex.
@@ -216,7 +217,7 @@ mod tests {
                     offset_of!(FrameParams, environment_base),
                 ),
                 ("attributes_base", offset_of!(FrameParams, attributes_base)),
-                ("pad1", offset_of!(FrameParams, pad1)),
+                ("connections", offset_of!(FrameParams, connections)),
             ],
             size_of::<FrameParams>(),
         );

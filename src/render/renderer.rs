@@ -45,8 +45,13 @@ pub struct RenderSettings {
     pub mis: MisHeuristic,
     /// Light subpaths per iteration; None = one per pixel, except for BPT in a scene where no
     /// delta light shines through a delta vertex: a quarter of the pixels
-    /// (setup::default_light_paths).
+    /// (setup::default_bpt_sampling).
     pub light_paths: Option<u32>,
+    /// BPT's connections per eye vertex, to light vertices of its light subpath drawn
+    /// stratified and weighted by their number; Some(0) = to every one. None = every one
+    /// where the scene's caustics need one light subpath per pixel, else one
+    /// (setup::default_bpt_sampling).
+    pub connections: Option<u32>,
     /// The splat buffer's arithmetic; None = float atomics where the adapter has them.
     pub splat: Option<SplatMode>,
     /// Which (s,t) techniques are also accumulated on their own (strategy images).
@@ -66,6 +71,7 @@ impl Default for RenderSettings {
             algorithm: Algorithm::Bpt,
             mis: MisHeuristic::Power,
             light_paths: None,
+            connections: None,
             splat: None,
             strategies: StrategyImages::Off,
             kernels: KernelFeatures::Scene,
@@ -87,6 +93,8 @@ pub struct SetupReport {
     pub scene_bytes: u64,
     pub waves: usize,
     pub light_paths: u32,
+    /// BPT's connections per eye vertex (0: every light vertex).
+    pub connections: u32,
     pub splat_mode: Option<SplatMode>,
     /// The BSDF and light kinds the kernels were compiled for.
     pub features: String,
@@ -175,7 +183,7 @@ impl Renderer {
         let scene_features = FeatureSet::of(scene, &light_set);
         let features = scene_features.for_kernels(settings.kernels);
         let settings = setup::trim_depth(settings, &features, &scene.name);
-        let settings = setup::default_light_paths(settings, &scene_features, &scene.name);
+        let settings = setup::default_bpt_sampling(settings, &scene_features, &scene.name);
         let run_splats = settings.algorithm.traces_light_subpaths() && features.splats_possible();
         let plan = setup::plan_memory(&settings, splat_mode, &limits, PARAM_SLOTS)?;
         let state = setup::StateBuffers::new(&device, &settings, &plan);
@@ -217,6 +225,7 @@ impl Renderer {
             scene_bytes: scene_buffers.bytes,
             waves: plan.waves.len(),
             light_paths: plan.light_paths as u32,
+            connections: base_params.connections,
             splat_mode: settings
                 .algorithm
                 .traces_light_subpaths()

@@ -48,18 +48,29 @@ pub fn render_chunks(
     chunks: u32,
     spp: u32,
 ) -> Chunked {
-    let mut r = Renderer::new(
-        ctx(),
-        scene,
-        RenderSettings {
-            width: size,
-            height: size,
-            max_depth: depth,
-            algorithm,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        max_depth: depth,
+        algorithm,
+        ..Default::default()
+    };
+    render_chunks_with(scene, settings, chunks, spp)
+}
+
+/// [`render_chunks`] with any settings (the image is settings.width², which must be square).
+pub fn render_chunks_with(
+    scene: &Scene,
+    settings: RenderSettings,
+    chunks: u32,
+    spp: u32,
+) -> Chunked {
+    let (size, algorithm) = (settings.width, settings.algorithm);
+    assert_eq!(
+        settings.height, size,
+        "render_chunks_with renders square images"
+    );
+    let mut r = Renderer::new(ctx(), scene, settings).unwrap();
     let n = (size * size) as usize;
     let (mut sum, mut sum2) = (vec![[0.0f64; 3]; n], vec![[0.0f64; 3]; n]);
     let mut peak = vec![[f64::NEG_INFINITY; 3]; n];
@@ -259,6 +270,32 @@ const SPHERE_CENTRE: Vec3 = Vec3::new(0.2, -0.45, -0.1);
 #[test]
 fn pt_lt_and_bpt_agree_on_a_diffuse_scene_with_area_point_and_spot_lights() {
     assert_pt_lt_and_bpt_agree(&diffuse_box(), 24, 4);
+}
+
+/// BPT's connection subsampling (one connection per eye vertex by default in this scene, which
+/// has no delta-light caustics) against every connection and against two: the same image as
+/// PT each time. Omitting the subsampled connections' weight (slots / connections) fails the
+/// first comparison.
+#[test]
+fn bpt_with_one_two_or_every_connection_per_eye_vertex_agrees_with_pt() {
+    let scene = diffuse_box();
+    let (size, depth) = (24, 5);
+    let pt = render_chunks(&scene, Algorithm::Pt, size, depth, 8, 16);
+    let bpt = |connections| {
+        let settings = RenderSettings {
+            width: size,
+            height: size,
+            max_depth: depth,
+            algorithm: Algorithm::Bpt,
+            connections,
+            ..Default::default()
+        };
+        render_chunks_with(&scene, settings, 8, 16)
+    };
+    let all = |_: usize| true;
+    assert_same_image("BPT, one connection, vs PT", &bpt(None), &pt, &all);
+    assert_same_image("BPT, two connections, vs PT", &bpt(Some(2)), &pt, &all);
+    assert_same_image("BPT, every connection, vs PT", &bpt(Some(0)), &pt, &all);
 }
 
 /// PT, LT and BPT at `size`², depth `depth`: 8 chunks of 16 spp (LT 32), every pixel compared.

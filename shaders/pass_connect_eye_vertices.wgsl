@@ -142,7 +142,7 @@ fn connect_eye_vertices(
             // are, c of them are drawn stratified (one from each c-th of the slots) and each is
             // weighted by slots / c, so that every slot's expected weight is 1 and the estimate
             // stays unbiased, with the MIS weights of full BPT (they still sum to 1 over the
-            // techniques). Setup chooses c (setup::default_bpt_sampling).
+            // techniques). c = 0, every light vertex, is the default (RenderSettings).
             candidates = select(0u, last - 1u, last > 1u);
             count = candidates;
             if params.connections > 0u && params.connections < candidates {

@@ -71,11 +71,11 @@ pub struct TransportArgs {
     #[arg(long)]
     pub light_paths: Option<u32>,
     /// BPT: connections per eye vertex, to light vertices of its light subpath drawn at random
-    /// (stratified) and weighted by their number; 0 = to every light vertex. When omitted:
-    /// every one where a point, spot or directional light makes caustics (as for
-    /// --light-paths), else one.
-    #[arg(long)]
-    pub connections: Option<u32>,
+    /// (stratified) and weighted by their number; 0 = to every light vertex. Fewer make the
+    /// connection pass cheaper; they paid at equal time only where connections carry little
+    /// of the error (README).
+    #[arg(long, default_value_t = 0)]
+    pub connections: u32,
     /// Maximum path segments (1 = emitters seen directly, 2 = direct lighting).
     #[arg(long, default_value_t = 8)]
     pub max_depth: u32,

@@ -45,13 +45,12 @@ pub struct RenderSettings {
     pub mis: MisHeuristic,
     /// Light subpaths per iteration; None = one per pixel, except for BPT in a scene where no
     /// delta light shines through a delta vertex: a quarter of the pixels
-    /// (setup::default_bpt_sampling).
+    /// (setup::default_light_paths).
     pub light_paths: Option<u32>,
     /// BPT's connections per eye vertex, to light vertices of its light subpath drawn
-    /// stratified and weighted by their number; Some(0) = to every one. None = every one
-    /// where the scene's caustics need one light subpath per pixel, else one
-    /// (setup::default_bpt_sampling).
-    pub connections: Option<u32>,
+    /// stratified and weighted by their number; 0 = to every one (the default: fewer won at
+    /// equal time on one scene of five, README "--connections").
+    pub connections: u32,
     /// The splat buffer's arithmetic; None = float atomics where the adapter has them.
     pub splat: Option<SplatMode>,
     /// Which (s,t) techniques are also accumulated on their own (strategy images).
@@ -71,7 +70,7 @@ impl Default for RenderSettings {
             algorithm: Algorithm::Bpt,
             mis: MisHeuristic::Power,
             light_paths: None,
-            connections: None,
+            connections: 0,
             splat: None,
             strategies: StrategyImages::Off,
             kernels: KernelFeatures::Scene,
@@ -183,7 +182,7 @@ impl Renderer {
         let scene_features = FeatureSet::of(scene, &light_set);
         let features = scene_features.for_kernels(settings.kernels);
         let settings = setup::trim_depth(settings, &features, &scene.name);
-        let settings = setup::default_bpt_sampling(settings, &scene_features, &scene.name);
+        let settings = setup::default_light_paths(settings, &scene_features, &scene.name);
         let run_splats = settings.algorithm.traces_light_subpaths() && features.splats_possible();
         let plan = setup::plan_memory(&settings, splat_mode, &limits, PARAM_SLOTS)?;
         let state = setup::StateBuffers::new(&device, &settings, &plan);

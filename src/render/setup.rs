@@ -125,7 +125,7 @@ pub(super) fn build_lights(scene: &Scene) -> LightSet {
 /// (two seeds compared after 30 s each, two rounds). No eye subpath hits a delta light, so
 /// light tracing is the only technique for the caustics it makes through a delta vertex:
 /// cornell_point_glass itself had 0.00194/0.00187 against 0.00215/0.00226 (40 s).
-pub(super) fn default_bpt_sampling(
+pub(super) fn default_light_paths(
     mut settings: RenderSettings,
     features: &FeatureSet,
     scene: &str,
@@ -149,23 +149,6 @@ pub(super) fn default_bpt_sampling(
             }
         );
         settings.light_paths = Some(n);
-    }
-    if settings.algorithm == super::Algorithm::Bpt && settings.connections.is_none() {
-        // The same test: where delta lights make caustics, connections carry much of the light
-        // and all of them pay (cornell_point_glass, 60 s relMSE 0.00112/0.00111 against
-        // 0.00165/0.00140 with one); elsewhere one connection per eye vertex costs 40% less
-        // of the connection pass and wins at equal time (cornell_spheres 0.00276/0.00272
-        // against 0.00298/0.00293 with all). README "Connections per eye vertex".
-        let all = features.has_delta_light_caustics();
-        settings.connections = Some(if all { 0 } else { 1 });
-        log::info!(
-            "{scene}: {}",
-            if all {
-                "every eye vertex connects to every light vertex"
-            } else {
-                "one connection per eye vertex"
-            }
-        );
     }
     settings
 }
@@ -538,7 +521,7 @@ pub(super) fn base_params(
     p.background_light = buffers.background_light.unwrap_or(u32::MAX);
     p.rr_depth = settings.rr_depth;
     p.light_paths = light_paths as u32;
-    p.connections = settings.connections.unwrap_or(0);
+    p.connections = settings.connections;
     p.algorithm = settings.algorithm.gpu_code();
     p.mis_heuristic = settings.mis.gpu_code();
     let recorded = settings.strategies.techniques();

@@ -55,7 +55,7 @@ fn bpt_traces_a_quarter_as_many_light_subpaths_unless_a_delta_light_makes_causti
         ..full
     };
     let open = |algorithm, features: &FeatureSet| {
-        default_bpt_sampling(settings(30, 10, algorithm), features, "test").light_paths
+        default_light_paths(settings(30, 10, algorithm), features, "test").light_paths
     };
     assert!(full.has_delta_lights() && lambert_only.has_delta_lights());
     assert_eq!(open(Algorithm::Bpt, &full), Some(300));
@@ -66,7 +66,7 @@ fn bpt_traces_a_quarter_as_many_light_subpaths_unless_a_delta_light_makes_causti
     assert_eq!(open(Algorithm::Bpt, &area_light_only), Some(75));
     assert_eq!(open(Algorithm::Bpt, &background_only), Some(75));
     // Rounded up, never 0.
-    let one_pixel = default_bpt_sampling(settings(1, 1, Algorithm::Bpt), &area_light_only, "test");
+    let one_pixel = default_light_paths(settings(1, 1, Algorithm::Bpt), &area_light_only, "test");
     assert_eq!(one_pixel.light_paths, Some(1));
     // LT and PT keep theirs (one per pixel, or none), and an explicit count stands.
     assert_eq!(open(Algorithm::Lt, &area_light_only), None);
@@ -75,32 +75,8 @@ fn bpt_traces_a_quarter_as_many_light_subpaths_unless_a_delta_light_makes_causti
         light_paths: Some(7),
         ..settings(30, 10, Algorithm::Bpt)
     };
-    let kept = default_bpt_sampling(explicit, &area_light_only, "test");
+    let kept = default_light_paths(explicit, &area_light_only, "test");
     assert_eq!(kept.light_paths, Some(7));
-}
-
-#[test]
-fn bpt_makes_one_connection_per_eye_vertex_unless_a_delta_light_makes_caustics() {
-    let full = FeatureSet::full();
-    let area_light_only = FeatureSet { lights: 1, ..full };
-    let lambert_only = FeatureSet { bsdfs: 1, ..full };
-    let open = |algorithm, features: &FeatureSet| {
-        default_bpt_sampling(settings(30, 10, algorithm), features, "test").connections
-    };
-    assert_eq!(open(Algorithm::Bpt, &full), Some(0));
-    assert_eq!(open(Algorithm::Bpt, &lambert_only), Some(1));
-    assert_eq!(open(Algorithm::Bpt, &area_light_only), Some(1));
-    // Only BPT connects subpaths; an explicit count stands, 0 (all) included.
-    assert_eq!(open(Algorithm::Pt, &area_light_only), None);
-    assert_eq!(open(Algorithm::Lt, &area_light_only), None);
-    for n in [0, 3] {
-        let explicit = RenderSettings {
-            connections: Some(n),
-            ..settings(30, 10, Algorithm::Bpt)
-        };
-        let kept = default_bpt_sampling(explicit, &area_light_only, "test");
-        assert_eq!(kept.connections, Some(n));
-    }
 }
 
 #[test]

@@ -272,10 +272,9 @@ fn pt_lt_and_bpt_agree_on_a_diffuse_scene_with_area_point_and_spot_lights() {
     assert_pt_lt_and_bpt_agree(&diffuse_box(), 24, 4);
 }
 
-/// BPT's connection subsampling (one connection per eye vertex by default in this scene, which
-/// has no delta-light caustics) against every connection and against two: the same image as
-/// PT each time. Omitting the subsampled connections' weight (slots / connections) fails the
-/// first comparison.
+/// BPT's connection subsampling: one, two or every connection per eye vertex, the same image
+/// as PT each time. Omitting the subsampled connections' weight (slots / connections) fails
+/// the first two comparisons.
 #[test]
 fn bpt_with_one_two_or_every_connection_per_eye_vertex_agrees_with_pt() {
     let scene = diffuse_box();
@@ -293,9 +292,9 @@ fn bpt_with_one_two_or_every_connection_per_eye_vertex_agrees_with_pt() {
         render_chunks_with(&scene, settings, 8, 16)
     };
     let all = |_: usize| true;
-    assert_same_image("BPT, one connection, vs PT", &bpt(None), &pt, &all);
-    assert_same_image("BPT, two connections, vs PT", &bpt(Some(2)), &pt, &all);
-    assert_same_image("BPT, every connection, vs PT", &bpt(Some(0)), &pt, &all);
+    assert_same_image("BPT, one connection, vs PT", &bpt(1), &pt, &all);
+    assert_same_image("BPT, two connections, vs PT", &bpt(2), &pt, &all);
+    assert_same_image("BPT, every connection, vs PT", &bpt(0), &pt, &all);
 }
 
 /// PT, LT and BPT at `size`², depth `depth`: 8 chunks of 16 spp (LT 32), every pixel compared.

@@ -13,7 +13,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
 use anyhow::anyhow;
-use glam::{Mat3, Mat4, Quat, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::json::validation::Checked;
 use gltf::mesh::{Mode, Semantic};
@@ -305,14 +305,14 @@ impl Importer<'_> {
         };
         // First count the mesh instances and check what they add up to; then build.
         let mut instances = vec![0u64; self.doc.meshes().len()];
-        traverse(&nodes, &roots, &mut |node, _, _| {
+        nodes::traverse(&nodes, &roots, &mut |node, _, _| {
             if let Some(mesh) = node.mesh() {
                 instances[mesh.index()] += 1;
             }
             Ok(())
         })?;
         self.check_instanced_size(&instances)?;
-        traverse(&nodes, &roots, &mut |node, world, what| {
+        nodes::traverse(&nodes, &roots, &mut |node, world, what| {
             if let Some(mesh) = node.mesh() {
                 self.add_mesh(&mesh, world, what)?;
             }
@@ -533,80 +533,14 @@ fn unit(v: Vec3) -> Option<Vec3> {
     }
 }
 
-/// Visits the node trees from `roots` in pre-order with world transforms parent * child,
-/// refusing cycles, non-finite transforms and more than [`MAX_NODE_INSTANCES`] visits.
-fn traverse(
-    nodes: &[gltf::Node],
-    roots: &[usize],
-    visit: &mut dyn FnMut(&gltf::Node, Mat4, &str) -> Res<()>,
-) -> Res<()> {
-    enum Step {
-        Enter(usize, Mat4),
-        Exit(usize),
-    }
-    let mut on_path = vec![false; nodes.len()];
-    let mut stack: Vec<Step> = roots
-        .iter()
-        .rev()
-        .map(|&i| Step::Enter(i, Mat4::IDENTITY))
-        .collect();
-    let mut visited = 0usize;
-    while let Some(step) = stack.pop() {
-        let (i, parent) = match step {
-            Step::Exit(i) => {
-                on_path[i] = false;
-                continue;
-            }
-            Step::Enter(i, parent) => (i, parent),
-        };
-        let node = &nodes[i];
-        let what = quoted(node.name(), "node", i);
-        if on_path[i] {
-            return Err(format!("{what}: the node hierarchy has a cycle"));
-        }
-        visited += 1;
-        if visited > MAX_NODE_INSTANCES {
-            return Err("the node hierarchy is too large".into());
-        }
-        let world = parent * local_transform(node);
-        if !world.is_finite() {
-            return Err(format!("{what}: the world transform is not finite"));
-        }
-        visit(node, world, &what)?;
-        on_path[i] = true;
-        stack.push(Step::Exit(i));
-        let children: Vec<usize> = node.children().map(|c| c.index()).collect();
-        stack.extend(children.into_iter().rev().map(|c| Step::Enter(c, world)));
-    }
-    Ok(())
-}
-
-/// The node's local transform; a non-unit quaternion is normalised (zero -> identity).
-fn local_transform(node: &gltf::Node) -> Mat4 {
-    match node.transform() {
-        gltf::scene::Transform::Matrix { matrix } => Mat4::from_cols_array_2d(&matrix),
-        gltf::scene::Transform::Decomposed {
-            translation,
-            rotation,
-            scale,
-        } => {
-            let q = Quat::from_array(rotation);
-            let q = if q.length_squared() > 0.0 {
-                q.normalize()
-            } else {
-                Quat::IDENTITY
-            };
-            Mat4::from_scale_rotation_translation(scale.into(), q, translation.into())
-        }
-    }
-}
-
 #[path = "gltf_accessors.rs"]
 mod accessors;
 #[path = "gltf_cameras.rs"]
 mod cameras;
 #[path = "gltf_materials.rs"]
 mod materials;
+#[path = "gltf_nodes.rs"]
+mod nodes;
 #[path = "gltf_tangents.rs"]
 mod tangents;
 #[cfg(test)]

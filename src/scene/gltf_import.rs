@@ -4,8 +4,8 @@
 //! buffer lengths before a byte is read, indices are range-checked, and a panic anywhere in the
 //! parser is turned into an error. Every error message starts with the file's name.
 //! Materials map onto [`BsdfKind`] as DESIGN.md ("Materials") describes. The importer's
-//! accessor reading, materials and cameras live in `gltf_accessors.rs`, `gltf_materials.rs`
-//! and `gltf_cameras.rs`, child modules of this one.
+//! accessor reading, materials, cameras and node-hierarchy walk live in `gltf_accessors.rs`,
+//! `gltf_materials.rs`, `gltf_cameras.rs` and `gltf_nodes.rs`, child modules of this one.
 
 use std::cell::Cell;
 use std::collections::BTreeMap;

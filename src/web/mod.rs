@@ -7,7 +7,8 @@
 //! - `app` (wasm32): the eframe app. It renders one chunk of an iteration per frame, from the
 //!   frame callback and sized to the frame budget, never waiting for the GPU; opens dropped
 //!   or picked `.glb`/`.gltf` files; saves PNG and EXR as downloads; and, when the address
-//!   asks for N spp, publishes the image for automation (`window.bidirImage`).
+//!   asks for N spp, publishes the image for automation (`window.bidirImage`). Its side
+//!   panel is `app_controls.rs`, a child module.
 //! - `browser` (wasm32): what the app asks of the page (title, downloads, the file picker).
 //!
 //! The renderer core is the native one, unchanged: in a browser its submissions do not wait

@@ -10,7 +10,7 @@
 #     environment light, rough metals and dielectrics).
 # Pass scene names to measure some of them only: docs/connections.sh OUT SECONDS diffuse_area
 # cornell_spheres and cornell_point_glass have references: `bidir converge ... --connections N`
-# measures them (README, "Connections per eye vertex").
+# measures them (README, `--connections`).
 # Usage: docs/connections.sh [OUT_DIR] [SECONDS] [SCENE...]   (about 7 minutes on 2 cores at 30 s;
 # nothing else should run meanwhile)
 set -euo pipefail

@@ -274,7 +274,7 @@ fn pt_lt_and_bpt_agree_on_a_diffuse_scene_with_area_point_and_spot_lights() {
 
 /// BPT's connection subsampling: one, two or every connection per eye vertex, the same image
 /// as PT each time. Omitting the subsampled connections' weight (slots / connections) fails
-/// the first two comparisons.
+/// it: one connection came out 6.5 standard errors darker than PT.
 #[test]
 fn bpt_with_one_two_or_every_connection_per_eye_vertex_agrees_with_pt() {
     let scene = diffuse_box();

@@ -21,20 +21,8 @@ mkdir -p "$out"
 shift $(($# < 2 ? $# : 2))
 scenes=${*:-diffuse_point diffuse_area metal_rough_lab}
 cp assets/cornell_point_glass/cornell_point_glass.bin assets/cornell_spheres/cornell_spheres.bin "$out/"
-python3 - "$out" <<'PY'
-import json, sys
-for source, name in (("cornell_point_glass", "diffuse_point"), ("cornell_spheres", "diffuse_area")):
-    d = json.load(open(f"assets/{source}/scene.gltf"))
-    for i, m in enumerate(d["materials"]):
-        if m["name"] in ("mirror", "glass"):
-            d["materials"][i] = {
-                "name": m["name"] + "_made_diffuse",
-                "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.7, 1.0],
-                                         "metallicFactor": 0.0, "roughnessFactor": 1.0},
-                "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}},
-            }
-    json.dump(d, open(f"{sys.argv[1]}/{name}.gltf", "w"))
-PY
+python3 docs/diffuse_variant.py cornell_point_glass "$out/diffuse_point.gltf"
+python3 docs/diffuse_variant.py cornell_spheres "$out/diffuse_area.gltf"
 cargo build --release -q
 bin=target/release/bidir
 spheres=../shared/gltf-samples/MetalRoughSpheresNoTextures/glTF/MetalRoughSpheresNoTextures.gltf

@@ -12,19 +12,7 @@ out=${1:-target/light-paths-diffuse-point}
 time=${2:-30}
 mkdir -p "$out"
 cp assets/cornell_point_glass/cornell_point_glass.bin "$out/"
-python3 - "$out/scene.gltf" <<'PY'
-import json, sys
-d = json.load(open("assets/cornell_point_glass/scene.gltf"))
-for i, m in enumerate(d["materials"]):
-    if m["name"] in ("mirror", "glass"):
-        d["materials"][i] = {
-            "name": m["name"] + "_made_diffuse",
-            "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.7, 1.0],
-                                     "metallicFactor": 0.0, "roughnessFactor": 1.0},
-            "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}},
-        }
-json.dump(d, open(sys.argv[1], "w"))
-PY
+python3 docs/diffuse_variant.py cornell_point_glass "$out/scene.gltf"
 cargo build --release -q
 bin=target/release/bidir
 pixels=$((256 * 256))

@@ -9,12 +9,15 @@
 //! - `display`: the tonemap pass into the texture egui draws; `orbit`: the camera controller.
 //! - `stats`: frame times; `device_loss`: a lost device, and the window on a new one.
 //!
-//! `budget`, `display` and `orbit` build for wasm32 too: the web page (`crate::web`) shares
-//! them. The rest needs threads, files and a native window.
+//! - `settings_ui`: the settings widgets the viewer and the web page share.
+//!
+//! `budget`, `display`, `orbit` and `settings_ui` build for wasm32 too: the web page
+//! (`crate::web`) shares them. The rest needs threads, files and a native window.
 
 pub mod budget;
 pub mod display;
 pub mod orbit;
+pub mod settings_ui;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod app;

@@ -5,7 +5,7 @@ use super::app::ViewerApp;
 use super::display::{Tonemapper, View};
 use super::session::Session;
 use crate::render::strategies::Technique;
-use crate::render::{Algorithm, MisHeuristic, RenderSettings};
+use crate::render::{MisHeuristic, RenderSettings};
 
 pub fn menu_bar(app: &mut ViewerApp, session: &mut Session, ui: &mut egui::Ui) {
     egui::Panel::top("menu").show(ui, |ui| {
@@ -84,17 +84,7 @@ fn rendering(app: &mut ViewerApp, session: &mut Session, ui: &mut egui::Ui) {
         .pending_settings
         .clone()
         .unwrap_or_else(|| session.settings().clone());
-    ui.horizontal(|ui| {
-        ui.label("Algorithm");
-        for (algo, label) in [
-            (Algorithm::Pt, "PT"),
-            (Algorithm::Lt, "LT"),
-            (Algorithm::Bpt, "BPT"),
-        ] {
-            ui.selectable_value(&mut s.algorithm, algo, label);
-        }
-    });
-    ui.add(egui::Slider::new(&mut s.max_depth, 1..=32).text("max depth"));
+    super::settings_ui::algorithm_and_depth(ui, &mut s);
     ui.horizontal(|ui| {
         ui.label("MIS");
         ui.selectable_value(&mut s.mis, MisHeuristic::Power, "power");

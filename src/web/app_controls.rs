@@ -3,7 +3,7 @@
 //! PNG and EXR, and the running figures.
 
 use super::{Purpose, WebApp, browser};
-use crate::render::{Algorithm, Renderer};
+use crate::render::Renderer;
 use crate::viewer::display::Tonemapper;
 
 impl WebApp {
@@ -16,17 +16,7 @@ impl WebApp {
         ));
         ui.separator();
         let mut s = self.settings.clone();
-        ui.horizontal(|ui| {
-            ui.label("Algorithm");
-            for (a, label) in [
-                (Algorithm::Pt, "PT"),
-                (Algorithm::Lt, "LT"),
-                (Algorithm::Bpt, "BPT"),
-            ] {
-                ui.selectable_value(&mut s.algorithm, a, label);
-            }
-        });
-        ui.add(egui::Slider::new(&mut s.max_depth, 1..=32).text("max depth"));
+        crate::viewer::settings_ui::algorithm_and_depth(ui, &mut s);
         ui.horizontal(|ui| {
             ui.label("Size");
             ui.add(egui::DragValue::new(&mut s.width).range(16..=4096));

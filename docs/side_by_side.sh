@@ -8,7 +8,7 @@
 #   docs/side_by_side.sh 5624b52                # the commit before issue 14's work, 5 rounds
 #   ROUNDS=3 ALGOS="pt" docs/side_by_side.sh HEAD~3
 #
-# The earlier commit is built once in a git worktree with a target folder of its own
+# The earlier commit is built once in a temporary git worktree with a target folder of its own
 # (target/side-by-side/, kept between runs, about 7 minutes the first time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,11 +20,13 @@ rev=$(git rev-parse --short "$base")
 work=target/side-by-side
 mkdir -p "$work"
 if [ ! -x "$work/bidir-$rev" ]; then
-  rm -rf "$work/tree-$rev"
-  git worktree add --quiet --detach "$work/tree-$rev" "$rev"
-  (cd "$work/tree-$rev" && CARGO_TARGET_DIR="../target-base" cargo build --release --quiet)
+  # Outside the repository: a commit whose Cargo.toml has no [workspace] table would otherwise
+  # count as a member of this checkout's workspace, and cargo refuses to build it.
+  tree=$(mktemp -d)/tree-$rev
+  git worktree add --quiet --detach "$tree" "$rev"
+  (target_base="$PWD/$work/target-base" && cd "$tree" && CARGO_TARGET_DIR="$target_base" cargo build --release --quiet)
   cp "$work/target-base/release/bidir" "$work/bidir-$rev"
-  git worktree remove --force "$work/tree-$rev"
+  git worktree remove --force "$tree"
 fi
 cargo build --release --quiet
 cp target/release/bidir "$work/bidir-head"

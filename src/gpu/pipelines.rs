@@ -161,7 +161,14 @@ impl PassPipelines {
                     entry_point: Some(pass.entry_point()),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &constants,
-                        zero_initialize_workgroup_memory: true,
+                        // Off: every pass writes its workgroup memory before it reads it (the
+                        // shadow-ray queue and the connection pass's round flag, see
+                        // shadow_ray_queue.wgsl). Where the driver cannot zero it natively
+                        // (wgpu's GL backend) naga's polyfill has invocation 0 store every word
+                        // of the connection pass's 14 KiB queue: on llvmpipe's GL the pass
+                        // took 740 ms per iteration with it and 126 without (BPT 2.9x, the
+                        // image the same bit for bit). Browsers zero it regardless.
+                        zero_initialize_workgroup_memory: false,
                     },
                     cache,
                 });

@@ -2,10 +2,11 @@
 //! clear message and a non-zero exit (never a panic), and Ctrl-C and a lost GPU device keep
 //! the work done. The
 //! image tools (`compare`, `merge`, `converge`) are in `tools`, `bench-rays` in `bench_rays`,
-//! and the web page in a real browser in `web_page`.
+//! the OpenGL fallback in `gl_fallback`, and the web page in a real browser in `web_page`.
 
 mod bench_rays;
 mod environment;
+mod gl_fallback;
 mod tools;
 mod viewer_smoke;
 mod web_page;

@@ -4,22 +4,20 @@
 //! Without a GL driver the test says so and passes, unless BIDIR_REQUIRE_GL is set (CI sets
 //! it; Mesa's EGL and GL drivers come with its Vulkan driver on Debian).
 
-use super::stderr;
+use super::{bidir_with_env, stderr};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// `bidir render` of the default scene (BPT: every pass, the shadow-ray queues' workgroup
 /// memory included) with wgpu restricted to `backend`.
 fn render_on(backend: &str, out: &str, dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bidir"))
-        .args([
+    bidir_with_env(
+        &[
             "render", "--width", "48", "--height", "48", "--spp", "16", "-o", out,
-        ])
-        .env("WGPU_BACKEND", backend)
-        .env("RUST_LOG", "info")
-        .current_dir(dir)
-        .output()
-        .expect("run bidir")
+        ],
+        dir,
+        &[("WGPU_BACKEND", backend), ("RUST_LOG", "info")],
+    )
 }
 
 #[test]

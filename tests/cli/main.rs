@@ -15,8 +15,14 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 pub fn bidir(args: &[&str], dir: &Path) -> Output {
+    bidir_with_env(args, dir, &[])
+}
+
+/// `bidir ARGS` in `dir` with these environment variables set.
+pub fn bidir_with_env(args: &[&str], dir: &Path, vars: &[(&str, &str)]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bidir"))
         .args(args)
+        .envs(vars.iter().copied())
         .current_dir(dir)
         .output()
         .expect("run bidir")

@@ -53,3 +53,6 @@ for algo in $ALGOS; do
     printf "%-4s %s %.1fk samples/s, this checkout %.1fk: %.2fx (medians of %d interleaved runs)\n",
       a, r, b / 1000, h / 1000, h / b, n }'
 done
+# The ratio depends on the driver as well as on the code (on Mesa 25's lavapipe the commit
+# before issue 14 gains more than this checkout does), so say which one measured it.
+echo "driver: $(sed -n 's/^ *"driver": "\(.*\)",*$/\1/p' "$work/stats.json")"

@@ -5,9 +5,11 @@
 //! saved for other tracers (`ray_file`, whose doc comment has the file layout). Each set is
 //! uploaded and timed with a kernel that makes nothing but closest-hit or any-hit queries
 //! (`ray_kernel`); a sample of the answers is checked against the CPU BVH (`check`); the
-//! outcome is a table and JSON (`report`).
+//! outcome is a table and JSON (`report`). `lane_model` models, on the CPU, how SIMD batches
+//! spend the traversal of the same rays (`--lane-model N`).
 
 pub mod check;
+pub mod lane_model;
 pub mod ray_file;
 pub mod ray_kernel;
 pub mod ray_order;

@@ -5,7 +5,7 @@
 use super::common::SceneArgs;
 use crate::bench::ray_order::RayOrder;
 use crate::bench::ray_sets::{Ray, RaySetOptions};
-use crate::bench::{self, ray_file};
+use crate::bench::{self, lane_model, ray_file};
 use crate::gpu::GpuContext;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -37,6 +37,11 @@ pub struct BenchRaysArgs {
     /// and direction, which measures how much of their cost is SIMD divergence (the same rays).
     #[arg(long, value_enum, default_value_t = RayOrder::Pixel)]
     pub order: RayOrder,
+    /// Also model, on the CPU, how SIMD batches of N lanes spend the traversal: each ray's node
+    /// fetches, triangle tests and pops against what its batch runs in lockstep, and the lane
+    /// efficiency (`src/bench/lane_model.rs`). lavapipe on AVX2 runs batches of 8.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub lane_model: Option<u32>,
     /// Write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -106,8 +111,20 @@ pub fn run(args: BenchRaysArgs) -> Result<()> {
     let gpu_bvh = prepared.bvh.clone();
     let report = bench::run(&ctx, &scene, &prepared, gpu_bvh, args.runs, args.check_rays)?;
     print!("{}", report.table());
+    let lane_model = match args.lane_model {
+        Some(lanes) => {
+            let model = lane_model::model(&prepared, lanes).map_err(anyhow::Error::msg)?;
+            print!("{}", model.table());
+            Some(model)
+        }
+        None => None,
+    };
     if let Some(path) = &args.json {
-        let json = serde_json::to_string_pretty(&report)?;
+        let mut json = serde_json::to_value(&report)?;
+        if let Some(model) = &lane_model {
+            json["lane_model"] = serde_json::to_value(model)?;
+        }
+        let json = serde_json::to_string_pretty(&json)?;
         std::fs::write(path, json).with_context(|| format!("writing {}", path.display()))?;
     }
     if !report.check_passed {

@@ -28,6 +28,8 @@ fn bench_rays_times_three_checked_sets_and_saves_them() {
             "out.json",
             "--save-rays",
             "rays.bin",
+            "--lane-model",
+            "8",
         ],
         d,
     );
@@ -82,6 +84,22 @@ fn bench_rays_times_three_checked_sets_and_saves_them() {
         assert_eq!(tally(i, "occluded"), tally(i, "closest_hits"), "{json}");
     }
     assert!(tally(2, "occluded") < counts[2], "{json}");
+
+    // The lane model: both queries of each set, over the whole set, in batches of 8.
+    assert!(table.contains("lane model, batches of 8"), "{table}");
+    let model = &json["lane_model"];
+    assert_eq!(model["lanes"], 8, "{json}");
+    let rows = model["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6, "{model}");
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row["rays"].as_u64().unwrap(), counts[k / 2], "{row}");
+        let e = row["efficiency"].as_f64().unwrap();
+        assert!(e > 0.125 && e <= 1.0, "{row}");
+        assert!(
+            row["batch_nodes"].as_f64() >= row["nodes"].as_f64(),
+            "{row}"
+        );
+    }
 
     // The ray file: a 32-byte header, then 32 bytes per ray, set after set.
     let bytes = std::fs::read(d.join("rays.bin")).unwrap();
@@ -179,6 +197,8 @@ fn bench_rays_rejects_bad_input_cleanly() {
     assert_clean_failure(&o, &["--runs"]);
     let o = bidir(&["bench-rays", "--rays", "16", "--width", "8"], d);
     assert_clean_failure(&o, &["--rays"]);
+    let o = bidir(&["bench-rays", "--rays", "16", "--lane-model", "0"], d);
+    assert_clean_failure(&o, &["--lane-model"]);
     let tiny = ["bench-rays", "--rays", "16", "--runs", "1"];
     let o = bidir(
         &[&tiny[..], &["--save-rays", "no/such/dir/r.bin"]].concat(),

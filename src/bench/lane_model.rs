@@ -12,13 +12,9 @@
 use super::Prepared;
 use super::ray_sets::{Ray, SetKind, ray_f64};
 use crate::scene::bvh::{Bvh, intersect_triangle_watertight};
-use crate::scene::bvh_quantized::{QuantizedNode, quantise};
+use crate::scene::bvh_quantized::{QuantizedNode, SLAB_WIDENING, quantise};
 use crate::scene::bvh_wide::{LEAF_FLAG, WIDTH, WideBvh};
 use glam::{DVec3, Vec3};
-
-/// scene.wgsl's widening of a box's exit distance and of the hit distance that popped entries
-/// are held to.
-const WIDEN: f64 = 1.000_000_4;
 
 /// One segment of a ray's traversal: node fetches up to a leaf (or to the end), the leaf's
 /// triangle tests, and the stack pops after them.
@@ -40,7 +36,8 @@ pub struct LaneUse {
     pub nodes: f64,
     pub triangles: f64,
     pub pops: f64,
-    /// The same per ray as batches of `lanes` rays run them (a batch's count over its rays).
+    /// The same as batches of `lanes` rays run them: the batches' counts times `lanes`, over
+    /// the rays.
     pub batch_nodes: f64,
     pub batch_triangles: f64,
     pub batch_pops: f64,
@@ -78,9 +75,9 @@ impl GpuTree {
     }
 
     /// The segments of `ray`'s traversal, and its hit (original triangle, t).
-    pub fn segments(&self, ray: &Ray, any_hit: bool, out: &mut Vec<Segment>) -> Option<(u32, f64)> {
+    pub fn segments(&self, ray: &Ray, any_hit: bool) -> (Vec<Segment>, Option<(u32, f64)>) {
         let (o, d) = ray_f64(ray);
-        out.clear();
+        let mut out = Vec::new();
         let mut stack: Vec<(u32, f64)> = Vec::with_capacity(64);
         let mut best: Option<(u32, f64)> = None;
         let mut t_max = f64::from(ray.t_max);
@@ -112,7 +109,7 @@ impl GpuTree {
                 let mut n = 0;
                 let node = &self.nodes[entry as usize];
                 for (slot, e) in node.entries().into_iter().enumerate() {
-                    if let Some(enter) = slab_entry(node, slot, o, d, t_max) {
+                    if let Some(enter) = node.child_entry(slot, o, d, t_max) {
                         hits[n] = (enter, e);
                         n += 1;
                     }
@@ -128,7 +125,7 @@ impl GpuTree {
             let mut next = None;
             while let Some((e, t)) = stack.pop() {
                 seg.pops += 1;
-                if t <= t_max * WIDEN {
+                if t <= t_max * SLAB_WIDENING {
                     next = Some(e);
                     break;
                 }
@@ -139,24 +136,10 @@ impl GpuTree {
             }
             match next {
                 Some(e) => entry = e,
-                None => return best,
+                None => return (out, best),
             }
         }
     }
-}
-
-/// The distance at which the ray enters child `slot`'s box within t_max, if it does.
-fn slab_entry(node: &QuantizedNode, slot: usize, o: DVec3, d: DVec3, t_max: f64) -> Option<f64> {
-    let (lo, hi) = node.child_box(slot)?;
-    let (mut enter, mut exit) = (0.0f64, t_max);
-    for axis in 0..3 {
-        let inv = 1.0 / d[axis];
-        let t0 = (f64::from(lo[axis]) - o[axis]) * inv;
-        let t1 = (f64::from(hi[axis]) - o[axis]) * inv;
-        enter = enter.max(t0.min(t1));
-        exit = exit.min(t0.max(t1));
-    }
-    (enter <= exit * WIDEN).then_some(enter)
 }
 
 /// Batches of `lanes` consecutive rays: the per-ray means and the batch counts, as LaneUse.
@@ -238,11 +221,7 @@ pub fn model(prepared: &Prepared, lanes: u32) -> Result<LaneModel, String> {
                         let tree = &tree;
                         s.spawn(move || {
                             part.iter()
-                                .map(|r| {
-                                    let mut out = Vec::new();
-                                    tree.segments(r, any_hit, &mut out);
-                                    out
-                                })
+                                .map(|r| tree.segments(r, any_hit).0)
                                 .collect::<Vec<_>>()
                         })
                     })
@@ -310,13 +289,12 @@ mod tests {
     fn the_modelled_traversal_finds_the_cpu_bvhs_hits() {
         let p = prepared();
         let tree = GpuTree::new(&p.bvh, &p.triangles).unwrap();
-        let mut segs = Vec::new();
         let (mut hits, mut occluded) = (0, 0);
         for set in SetKind::ALL {
             for r in p.sets.get(set) {
                 let (o, d) = ray_f64(r);
                 let reference = p.bvh.intersect(&p.triangles, o, d, 0.0, f64::from(r.t_max));
-                let got = tree.segments(r, false, &mut segs);
+                let (segs, got) = tree.segments(r, false);
                 match (got, reference) {
                     (Some(a), Some(b)) => {
                         hits += 1;
@@ -332,7 +310,7 @@ mod tests {
                     !segs.is_empty() && segs[0].nodes >= 1,
                     "every ray fetches the root"
                 );
-                let any = tree.segments(r, true, &mut segs).is_some();
+                let any = tree.segments(r, true).1.is_some();
                 assert_eq!(any, got.is_some(), "any hit and closest hit disagree");
                 occluded += usize::from(any);
             }

@@ -33,6 +33,7 @@
 //! quantisation can only add node visits, never lose a hit.
 
 use super::bvh_wide::{EMPTY, LEAF_FLAG, MAX_TRIANGLES, WIDTH, WideNode};
+use glam::DVec3;
 
 /// One node of the GPU's wide BVH (48 bytes, `QuantizedNode` in bindings.wgsl).
 #[repr(C)]
@@ -223,7 +224,27 @@ impl QuantizedNode {
         }
         Some((lo, hi))
     }
+
+    /// The distance at which a ray enters child `slot`'s box within t_max, decided as
+    /// scene.wgsl's slab test decides it (exit widened by [`SLAB_WIDENING`]), but in f64;
+    /// None where it misses the box or the slot is empty.
+    pub fn child_entry(&self, slot: usize, o: DVec3, d: DVec3, t_max: f64) -> Option<f64> {
+        let (lo, hi) = self.child_box(slot)?;
+        let (mut enter, mut exit) = (0.0f64, t_max);
+        for axis in 0..3 {
+            let inv = 1.0 / d[axis];
+            let t0 = (f64::from(lo[axis]) - o[axis]) * inv;
+            let t1 = (f64::from(hi[axis]) - o[axis]) * inv;
+            enter = enter.max(t0.min(t1));
+            exit = exit.min(t0.max(t1));
+        }
+        (enter <= exit * SLAB_WIDENING).then_some(enter)
+    }
 }
+
+/// scene.wgsl's widening of a box's exit distance (`* 1.0000004`), which also holds a popped
+/// entry against the ray's hit distance.
+pub const SLAB_WIDENING: f64 = 1.000_000_4;
 
 /// The GPU's nodes for `nodes`, index for index.
 pub fn quantise(nodes: &[WideNode]) -> Vec<QuantizedNode> {

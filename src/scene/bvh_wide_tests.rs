@@ -8,7 +8,7 @@ use glam::{DVec3, Vec3};
 use super::*;
 use crate::scene::bvh::intersect_brute_force;
 use crate::scene::bvh::intersect_triangle_watertight;
-use crate::scene::bvh_quantized::{QuantizedNode, quantise};
+use crate::scene::bvh_quantized::{QuantizedNode, SLAB_WIDENING, quantise};
 
 use crate::scene::bvh::tests::Rng;
 
@@ -156,18 +156,7 @@ fn traverse(
             let t_max = best.map_or(f64::INFINITY, |b| b.1);
             let mut hits: Vec<(f64, u32)> = Vec::new();
             for s in 0..WIDTH {
-                let Some((lo, hi)) = n.child_box(s) else {
-                    continue;
-                };
-                let (mut enter, mut exit) = (0.0f64, t_max);
-                for axis in 0..3 {
-                    let inv = 1.0 / d[axis];
-                    let t0 = (f64::from(lo[axis]) - o[axis]) * inv;
-                    let t1 = (f64::from(hi[axis]) - o[axis]) * inv;
-                    enter = enter.max(t0.min(t1));
-                    exit = exit.min(t0.max(t1));
-                }
-                if enter <= exit * (1.0 + 1e-9) {
+                if let Some(enter) = n.child_entry(s, o, d, t_max) {
                     hits.push((enter, n.entries()[s]));
                 }
             }
@@ -181,7 +170,7 @@ fn traverse(
         }
         // Entries the ray would enter beyond its hit are skipped, as scene.wgsl does.
         let t_max = best.map_or(f64::INFINITY, |b| b.1);
-        match std::iter::from_fn(|| stack.pop()).find(|&(_, t)| t <= t_max * (1.0 + 1e-9)) {
+        match std::iter::from_fn(|| stack.pop()).find(|&(_, t)| t <= t_max * SLAB_WIDENING) {
             Some((e, _)) => entry = e,
             None => break,
         }

@@ -144,6 +144,10 @@ struct FrameParams {
     environment_base: u32,   // scene_tables: first vec4 of the environment map
     attributes_base: u32,    // surface_data: first vec4 of the triangles' attributes
     connections: u32,        // BPT: light vertices each eye vertex connects to (0: all)
+    sampler: u32,            // SAMPLER_* (rng.wgsl)
+    pad0: u32,               // to the struct's 16-byte alignment (176 bytes)
+    pad1: u32,
+    pad2: u32,
 }
 
 // Algorithms (src/render/mod.rs Algorithm): which passes run and which techniques compete.

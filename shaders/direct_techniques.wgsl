@@ -62,7 +62,7 @@ const NO_QUERY = ShadowQuery(vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0u, vec3<f32>(
 
 // s = 1: next-event estimation at eye vertex v. `b` is v's BSDF (vertex_bsdf).
 fn next_event_query(v: PathVertex, b: VertexBsdf, rng: ptr<function, Rng>) -> ShadowQuery {
-    let ls = sample_light(b.p, rng_3d(rng));
+    let ls = sample_light(b.p, rng_light_point(rng));
     if ls.pdf <= 0.0 || max3(ls.li) <= 0.0 {
         return NO_QUERY;
     }
@@ -110,7 +110,7 @@ fn next_event_technique(v: PathVertex, b: VertexBsdf, pixel: u32, slot: u32, ray
     if slot + 1u >= params.max_depth {
         return vec3<f32>(0.0);
     }
-    var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot);
+    var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 2u * slot, params.sampler);
     let q = next_event_query(v, b, &rng);
     if q.s == 0u {
         return vec3<f32>(0.0);

@@ -135,8 +135,9 @@ fn connect_eye_vertices(
             last = min(light_path_length(light_path), params.max_depth - depth);
             // One uniform per eye vertex, rotated by the golden ratio for each connection: each
             // is uniform, which is all the roulette needs.
-            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u);
-            u0 = rng_1d(&rr);
+            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 2u * slot + 1u, params.sampler);
+            let uc = rng_2d(&rr);
+            u0 = uc.x;
             threshold = connection_threshold(pixel);
             // Connection subsampling: with params.connections = c below the light slots there
             // are, c of them are drawn stratified (one from each c-th of the slots) and each is
@@ -148,7 +149,7 @@ fn connect_eye_vertices(
             if params.connections > 0u && params.connections < candidates {
                 count = params.connections;
                 scale = f32(candidates) / f32(count);
-                u_pick = rng_1d(&rr);
+                u_pick = uc.y;
             }
         }
     }

@@ -66,7 +66,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
             if local >= params.pixel_count {
                 break;
             }
-            rng = rng_new(params.pixel_offset + local, params.iteration, params.seed, STREAM_EYE);
+            rng = rng_new(params.pixel_offset + local, params.iteration, params.seed, STREAM_EYE, params.sampler);
             path = start_eye_path(local, light_paths, &rng);
             tracing = true;
         }
@@ -102,7 +102,9 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
             path.sample += direct;
             path.count += 1u;
             if path.depth < params.max_depth {
-                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_RADIANCE, path.mis, h);
+                // One dimension group per vertex (rng.wgsl): direction, lobe, roulette.
+                let u = rng_4d(&rng);
+                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, u.xyz, MODE_RADIANCE, path.mis, h);
                 if sc.valid {
                     path.beta *= sc.weight;
                     path.eta_scale *= sc.eta * sc.eta;
@@ -110,7 +112,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
                     var survives = true;
                     if path.depth >= params.rr_depth {
                         let survive = min(max3(path.beta) * path.eta_scale, 0.95);
-                        survives = rng_1d(&rng) < survive;
+                        survives = u.w < survive;
                         path.beta /= survive;
                     }
                     if survives && max3(path.beta) > 0.0 {

@@ -35,7 +35,7 @@ struct LightStart {
 fn start_light_path(local: u32, rng: ptr<function, Rng>) -> LightStart {
     let base = local * params.max_depth;
     let h = params.mis_heuristic;
-    let e = sample_emission(rng_3d(rng), rng_3d(rng), h);
+    let e = sample_emission(rng_light_point(rng), rng_3d(rng), h);
     var path = LightPath(local, 0u, e.origin, e.dir, e.beta, e.mis, e.from_infinity, 1.0, 1u);
     if !e.valid || max3(e.beta) <= 0.0 {
         light_vertices[base].normals.w = 0u;   // length 0 (bindings.wgsl)
@@ -77,7 +77,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
             if local >= params.light_path_count {
                 break;
             }
-            rng = rng_new(params.light_path_offset + local, params.iteration, params.seed, STREAM_LIGHT);
+            rng = rng_light_subpath(params.light_path_offset + local, params.iteration, params.seed, params.sampler);
             let start = start_light_path(local, &rng);
             path = start.path;
             tracing = start.valid && params.max_depth > 1u;
@@ -105,7 +105,9 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
                 vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), pack2x16unorm(sp.b), vertex_flags(m)),
             );
             if path.depth + 1u < params.max_depth {
-                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_IMPORTANCE, path.mis, h);
+                // One dimension group per vertex (rng.wgsl): direction, lobe, roulette.
+                let u = rng_4d(&rng);
+                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, u.xyz, MODE_IMPORTANCE, path.mis, h);
                 if sc.valid {
                     path.beta *= sc.weight;
                     path.scale *= max3(sc.weight);
@@ -113,7 +115,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
                     var survives = true;
                     if path.depth >= params.rr_depth {
                         let survive = min(path.scale, 0.95);
-                        survives = rng_1d(&rng) < survive;
+                        survives = u.w < survive;
                         path.beta /= survive;
                         path.scale /= survive;
                     }

@@ -2,7 +2,7 @@
 //! light-transport settings each passes to the renderer. Flattened into each command's
 //! arguments, so a flag means the same thing, with the same help, everywhere.
 
-use crate::render::MisHeuristic;
+use crate::render::{MisHeuristic, Sampler};
 use crate::scene::environment::EnvironmentOptions;
 use crate::scene::{LoadOptions, Scene};
 use anyhow::Result;
@@ -65,6 +65,10 @@ pub struct TransportArgs {
     /// MIS heuristic for PT and BPT.
     #[arg(long, value_enum, default_value_t = MisHeuristic::Power)]
     pub mis: MisHeuristic,
+    /// The random numbers: Owen-scrambled Sobol points (stratified per pixel) or independent
+    /// ones. Both are unbiased; sobol converges faster where few dimensions carry the noise.
+    #[arg(long, value_enum, default_value_t = Sampler::default())]
+    pub sampler: Sampler,
     /// Light subpaths per iteration (LT and BPT). When omitted: one per pixel, except for BPT
     /// unless a point, spot or directional light shines on a mirror, glass or smooth coat
     /// (caustics only light tracing samples): one per 4 pixels.

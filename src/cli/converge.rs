@@ -6,7 +6,7 @@ use crate::converge::report::{Crop, checkpoints_csv, crop_strip, markdown_table}
 use crate::converge::{AlgorithmRun, Reference, plot, run_algorithm};
 use crate::gpu::GpuContext;
 use crate::image::{ImageRgb, RenderMetadata, read_exr, write_exr, write_png};
-use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::render::{Algorithm, RenderSettings, Renderer, Sampler};
 use crate::scene::Scene;
 use crate::scene::features::KernelFeatures;
 use anyhow::{Context, Result, bail};
@@ -34,6 +34,11 @@ pub struct ConvergeArgs {
     /// Algorithms to compare, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "pt,lt,bpt")]
     pub algos: Vec<Algorithm>,
+    /// Samplers to compare, comma-separated: each algorithm runs once with each, side by side
+    /// (the runs with independent samples are labelled ALGO-independent). When omitted, the
+    /// one --sampler names.
+    #[arg(long, value_delimiter = ',')]
+    pub samplers: Vec<Sampler>,
     /// Render time per algorithm, in seconds.
     #[arg(long, default_value_t = 60.0)]
     pub time: f64,
@@ -85,6 +90,7 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
         max_depth: args.transport.max_depth,
         seed: args.seed,
         mis: args.transport.mis,
+        sampler: args.transport.sampler,
         light_paths: args.transport.light_paths,
         connections: args.transport.connections,
         rr_depth: args.transport.rr_depth,
@@ -118,23 +124,34 @@ pub fn run(args: ConvergeArgs) -> Result<()> {
     } else {
         vec![args.features]
     };
+    let samplers = if args.samplers.is_empty() {
+        vec![args.transport.sampler]
+    } else {
+        args.samplers.clone()
+    };
     let mut runs: Vec<AlgorithmRun> = Vec::new();
-    for (algorithm, kernels) in args
-        .algos
-        .iter()
-        .flat_map(|&a| kernels.iter().map(move |&k| (a, k)))
-    {
+    let mut jobs = Vec::new();
+    for &algorithm in &args.algos {
+        for &sampler in &samplers {
+            for &k in &kernels {
+                jobs.push((algorithm, sampler, k));
+            }
+        }
+    }
+    for (algorithm, sampler, kernels) in jobs {
         if stop.load(Ordering::SeqCst) {
             break;
         }
         let settings = RenderSettings {
             kernels,
+            sampler,
             ..settings.clone()
         };
         log::info!(
-            "{}: rendering for {} s ({kernels:?} kernels)",
+            "{}: rendering for {} s ({kernels:?} kernels, {} sampler)",
             algorithm.name(),
-            args.time
+            args.time,
+            sampler.name()
         );
         let target = Reference {
             image: &reference,
@@ -321,7 +338,7 @@ fn write_outputs(
     md.push_str(&markdown_table(runs));
     let _ = writeln!(
         md,
-        "\nsamples/s counts pixel samples (one eye and one light subpath make one BPT sample); rays/s counts every ray the passes traced, on the GPU. The RMSE slope is the least-squares slope of log RMSE against log time after the first second: −0.5 for an unbiased estimator, flatter for bias or an accumulation floor.\n"
+        "\nsamples/s counts pixel samples (one eye and one light subpath make one BPT sample); rays/s counts every ray the passes traced, on the GPU. The RMSE slope is the least-squares slope of log RMSE against log time after the first second: −0.5 for an unbiased estimator, flatter for bias or an accumulation floor. The relMSE slope is that of log relMSE against log spp from 4 spp on: −1 for independent samples, steeper where a stratified sampler (sobol) stratifies the dimensions that carry the noise.\n"
     );
     let _ = writeln!(md, "![error against time](error.png)\n");
     let _ = writeln!(

@@ -5,9 +5,9 @@ use super::common::{SceneArgs, TransportArgs};
 use crate::gpu::GpuContext;
 use crate::gpu::shaders::SplatMode;
 use crate::image::{ImageRgb, RenderMetadata, write_image};
-use crate::render::MisHeuristic;
 use crate::render::strategies::StrategyImages;
 use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::render::{MisHeuristic, Sampler};
 use crate::scene::features::KernelFeatures;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -87,6 +87,7 @@ struct Stats<'a> {
     scene: &'a str,
     algo: Algorithm,
     mis: MisHeuristic,
+    sampler: Sampler,
     spp: u32,
     seconds: f64,
     samples_per_second: f64,
@@ -147,6 +148,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         algorithm: args.algo,
         rr_depth: args.transport.rr_depth,
         mis: args.transport.mis,
+        sampler: args.transport.sampler,
         light_paths: args.transport.light_paths,
         connections: args.transport.connections,
         splat: match args.splats {
@@ -286,6 +288,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             scene: &scene.name,
             algo: args.algo,
             mis: args.transport.mis,
+            sampler: args.transport.sampler,
             spp,
             seconds,
             samples_per_second,

@@ -75,6 +75,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
         max_depth: args.transport.max_depth,
         algorithm: args.algo,
         mis: args.transport.mis,
+        sampler: args.transport.sampler,
         light_paths: args.transport.light_paths,
         connections: args.transport.connections,
         rr_depth: args.transport.rr_depth,

@@ -12,7 +12,7 @@ pub mod report;
 use crate::gpu::GpuContext;
 use crate::image::ImageRgb;
 use crate::image::metrics::compare;
-use crate::render::{Algorithm, RenderSettings, Renderer};
+use crate::render::{Algorithm, RenderSettings, Renderer, Sampler};
 use crate::scene::Scene;
 use crate::scene::features::KernelFeatures;
 use anyhow::Result;
@@ -33,6 +33,7 @@ pub struct Checkpoint {
 /// One algorithm's run to the budget.
 pub struct AlgorithmRun {
     pub algorithm: Algorithm,
+    pub sampler: Sampler,
     pub kernels: KernelFeatures,
     pub checkpoints: Vec<Checkpoint>,
     /// The image at the budget.
@@ -48,12 +49,17 @@ pub struct AlgorithmRun {
 }
 
 impl AlgorithmRun {
-    /// The algorithm's name, with "-full" for the unspecialised kernels.
+    /// The algorithm's name, with "-independent" for independent samples (the default
+    /// sampler is sobol) and "-full" for the unspecialised kernels.
     pub fn label(&self) -> String {
-        match self.kernels {
-            KernelFeatures::Scene => self.algorithm.name().to_string(),
-            KernelFeatures::Full => format!("{}-full", self.algorithm.name()),
+        let mut label = self.algorithm.name().to_string();
+        if self.sampler != Sampler::default() {
+            label = format!("{label}-{}", self.sampler.name());
         }
+        if self.kernels == KernelFeatures::Full {
+            label.push_str("-full");
+        }
+        label
     }
 
     pub fn spp(&self) -> u32 {
@@ -93,6 +99,19 @@ impl AlgorithmRun {
             self.checkpoints.iter().skip(1).collect()
         };
         log_log_slope(points.iter().map(|c| (c.seconds, c.rmse)))
+    }
+
+    /// Least-squares slope of log relMSE against log spp over the checkpoints from 4 spp on
+    /// (the earliest ones are a handful of samples): −1 for independent samples of a
+    /// finite-variance estimator; a stratified sampler is steeper where the image's noise
+    /// lies in the dimensions it stratifies well.
+    pub fn rel_mse_spp_slope(&self) -> Option<f64> {
+        log_log_slope(
+            self.checkpoints
+                .iter()
+                .filter(|c| c.spp >= 4)
+                .map(|c| (c.spp as f64, c.rel_mse)),
+        )
     }
 }
 
@@ -136,8 +155,8 @@ pub struct Reference<'a> {
     pub mask: Option<&'a [bool]>,
 }
 
-/// Renders `scene` with `settings` (its algorithm replaced by `algorithm`) for `budget`
-/// seconds of render time, recording the error against `reference` at every checkpoint.
+/// Renders `scene` with `settings` (its algorithm replaced by `algorithm`; the sampler is
+/// `settings.sampler`) for `budget` seconds of render time, recording the error against `reference` at every checkpoint.
 /// `stop` ends the run early, keeping what was measured.
 pub fn run_algorithm(
     ctx: &GpuContext,
@@ -212,6 +231,7 @@ pub fn run_algorithm(
     }
     Ok(AlgorithmRun {
         algorithm,
+        sampler: settings.sampler,
         kernels: settings.kernels,
         checkpoints,
         image,

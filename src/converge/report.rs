@@ -32,8 +32,8 @@ pub fn checkpoints_csv(runs: &[AlgorithmRun]) -> String {
 /// The markdown table of speed and equal-time error.
 pub fn markdown_table(runs: &[AlgorithmRun]) -> String {
     let mut s = String::new();
-    s.push_str("| algorithm | spp | samples/s | rays/s | GPU ms per iteration | RMSE | relMSE | mean ratio R/G/B | efficiency 1/(MSE·t) | RMSE slope | shader compile |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| algorithm | spp | samples/s | rays/s | GPU ms per iteration | RMSE | relMSE | mean ratio R/G/B | efficiency 1/(MSE·t) | RMSE slope (time) | relMSE slope (spp) | shader compile |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for run in runs {
         let Some(c) = run.at_budget() else {
             continue;
@@ -49,9 +49,12 @@ pub fn markdown_table(runs: &[AlgorithmRun]) -> String {
             passes.join("<br>")
         };
         let slope = run.rmse_slope().map_or("—".into(), |v| format!("{v:.2}"));
+        let spp_slope = run
+            .rel_mse_spp_slope()
+            .map_or("—".into(), |v| format!("{v:.2}"));
         let _ = writeln!(
             s,
-            "| {} | {} | {:.3} M | {:.2} M | {} | {:.5} | {:.5} | {:.4} / {:.4} / {:.4} | {:.4e} | {} | {:.2} s |",
+            "| {} | {} | {:.3} M | {:.2} M | {} | {:.5} | {:.5} | {:.4} / {:.4} / {:.4} | {:.4e} | {} | {} | {:.2} s |",
             run.label().to_uppercase(),
             c.spp,
             run.samples_per_second() * 1e-6,
@@ -64,6 +67,7 @@ pub fn markdown_table(runs: &[AlgorithmRun]) -> String {
             c.mean_ratio[2],
             run.efficiency(),
             slope,
+            spp_slope,
             run.shader_compile_seconds
         );
     }

@@ -70,6 +70,10 @@ pub struct FrameParams {
     pub attributes_base: u32,
     /// BPT's connections per eye vertex (0: to every light vertex).
     pub connections: u32,
+    /// `Sampler::gpu_code` (rng.wgsl's SAMPLER_*).
+    pub sampler: u32,
+    /// To WGSL's 16-byte struct alignment.
+    pub pad: [u32; 3],
 }
 
 /// `PathVertex` in common.wgsl: one stored eye or light subpath vertex.
@@ -218,6 +222,10 @@ mod tests {
                 ),
                 ("attributes_base", offset_of!(FrameParams, attributes_base)),
                 ("connections", offset_of!(FrameParams, connections)),
+                ("sampler", offset_of!(FrameParams, sampler)),
+                ("pad0", offset_of!(FrameParams, pad)),
+                ("pad1", offset_of!(FrameParams, pad) + 4),
+                ("pad2", offset_of!(FrameParams, pad) + 8),
             ],
             size_of::<FrameParams>(),
         );

@@ -8,6 +8,7 @@ pub mod counters;
 mod iterations;
 pub mod outputs;
 pub mod renderer;
+pub mod sampler;
 mod setup;
 pub mod stepping;
 pub mod strategies;
@@ -15,6 +16,7 @@ pub mod timing;
 pub mod waves;
 
 pub use renderer::{Counters, RenderSettings, Renderer};
+pub use sampler::Sampler;
 
 /// The light-transport algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

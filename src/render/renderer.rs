@@ -20,7 +20,7 @@ use super::stepping::IterationProgress;
 use super::strategies::StrategyImages;
 use super::timing::PassTimer;
 use super::waves::Wave;
-use super::{Algorithm, MisHeuristic};
+use super::{Algorithm, MisHeuristic, Sampler};
 use crate::gpu::GpuContext;
 use crate::gpu::binding_parts::BindingParts;
 use crate::gpu::layout::FrameParams;
@@ -43,6 +43,8 @@ pub struct RenderSettings {
     pub rr_depth: u32,
     pub algorithm: Algorithm,
     pub mis: MisHeuristic,
+    /// The random numbers: Owen-scrambled Sobol or independent (rng.wgsl).
+    pub sampler: Sampler,
     /// Light subpaths per iteration; None = one per pixel, except for BPT in a scene where no
     /// delta light shines through a delta vertex: a quarter of the pixels
     /// (setup::default_light_paths).
@@ -69,6 +71,7 @@ impl Default for RenderSettings {
             rr_depth: 5,
             algorithm: Algorithm::Bpt,
             mis: MisHeuristic::Power,
+            sampler: Sampler::default(),
             light_paths: None,
             connections: 0,
             splat: None,
@@ -344,6 +347,13 @@ impl Renderer {
     pub fn set_mis(&mut self, mis: MisHeuristic) {
         self.settings.mis = mis;
         self.base_params.mis_heuristic = mis.gpu_code();
+        self.restart(self.settings.seed);
+    }
+
+    /// Switches the sampler (a parameter of the kernels) and restarts the accumulation.
+    pub fn set_sampler(&mut self, sampler: Sampler) {
+        self.settings.sampler = sampler;
+        self.base_params.sampler = sampler.gpu_code();
         self.restart(self.settings.seed);
     }
 

@@ -524,6 +524,7 @@ pub(super) fn base_params(
     p.connections = settings.connections;
     p.algorithm = settings.algorithm.gpu_code();
     p.mis_heuristic = settings.mis.gpu_code();
+    p.sampler = settings.sampler.gpu_code();
     let recorded = settings.strategies.techniques();
     p.strategies = recorded.len() as u32;
     p.strategy_first = recorded.first().map_or(0, |t| t.index());

@@ -200,14 +200,18 @@ impl Session {
         if settings == self.settings {
             return;
         }
-        let only_mis = RenderSettings {
+        // The MIS heuristic and the sampler are parameters of the kernels: changing only
+        // them restarts the renderer in place.
+        let only_parameters = RenderSettings {
             mis: self.settings.mis,
+            sampler: self.settings.sampler,
             ..settings.clone()
         } == self.settings;
         self.settings = settings;
         match &mut self.renderer {
-            Some(r) if only_mis && self.pending.is_none() => {
+            Some(r) if only_parameters && self.pending.is_none() => {
                 r.set_mis(self.settings.mis);
+                r.set_sampler(self.settings.sampler);
                 self.restarted();
             }
             _ => self.build(self.scene.clone(), self.scene_path.clone(), false),

@@ -1,10 +1,10 @@
 //! The render settings that both front ends edit alike, the native viewer's panel
 //! (`panels.rs`) and the web page's (`web/app_controls.rs`): the algorithm and the maximum
-//! depth, so that the two cannot drift apart.
+//! depth and the sampler, so that the two cannot drift apart.
 
-use crate::render::{Algorithm, RenderSettings};
+use crate::render::{Algorithm, RenderSettings, Sampler};
 
-/// The algorithm selector (PT, LT, BPT) and the max-depth slider, editing `s`.
+/// The algorithm selector (PT, LT, BPT), the max-depth slider and the sampler, editing `s`.
 pub fn algorithm_and_depth(ui: &mut egui::Ui, s: &mut RenderSettings) {
     ui.horizontal(|ui| {
         ui.label("Algorithm");
@@ -17,4 +17,10 @@ pub fn algorithm_and_depth(ui: &mut egui::Ui, s: &mut RenderSettings) {
         }
     });
     ui.add(egui::Slider::new(&mut s.max_depth, 1..=32).text("max depth"));
+    ui.horizontal(|ui| {
+        ui.label("Sampler");
+        for sampler in [Sampler::Sobol, Sampler::Independent] {
+            ui.selectable_value(&mut s.sampler, sampler, sampler.name());
+        }
+    });
 }

@@ -107,6 +107,7 @@ impl WebApp {
             max_depth: options.max_depth,
             seed: options.seed,
             algorithm: options.algorithm,
+            sampler: options.sampler,
             ..Default::default()
         };
         let mut app = WebApp {

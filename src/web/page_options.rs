@@ -1,9 +1,9 @@
 //! What the page's address asks for: `index.html?spp=N&width=W&height=H&algo=pt|lt|bpt&seed=S`
-//! (and `depth=D`). With `spp` the page renders exactly N samples per pixel, then publishes
+//! (and `depth=D`, `sampler=sobol|independent`). With `spp` the page renders exactly N samples per pixel, then publishes
 //! the image (`window.bidirImage`) and says so in its title; without, it renders until
 //! stopped, as the native viewer does. Unknown keys are left alone (a host may add its own).
 
-use crate::render::Algorithm;
+use crate::render::{Algorithm, Sampler};
 
 /// The largest image side the page accepts.
 pub const MAX_SIDE: u32 = 8192;
@@ -17,6 +17,7 @@ pub struct PageOptions {
     pub algorithm: Algorithm,
     pub seed: u32,
     pub max_depth: u32,
+    pub sampler: Sampler,
 }
 
 impl Default for PageOptions {
@@ -28,6 +29,7 @@ impl Default for PageOptions {
             algorithm: Algorithm::Bpt,
             seed: 0,
             max_depth: 8,
+            sampler: Sampler::default(),
         }
     }
 }
@@ -69,6 +71,17 @@ impl PageOptions {
                         }
                     }
                 }
+                "sampler" => {
+                    o.sampler = match value.to_ascii_lowercase().as_str() {
+                        "sobol" => Sampler::Sobol,
+                        "independent" => Sampler::Independent,
+                        _ => {
+                            return Err(format!(
+                                "the page address has sampler={value}: expected sobol or independent"
+                            ));
+                        }
+                    }
+                }
                 _ => {}
             }
         }
@@ -82,7 +95,10 @@ mod tests {
 
     #[test]
     fn the_automation_parameters_are_read() {
-        let o = PageOptions::parse("?spp=64&width=128&height=96&algo=PT&seed=7&depth=5").unwrap();
+        let o = PageOptions::parse(
+            "?spp=64&width=128&height=96&algo=PT&seed=7&depth=5&sampler=independent",
+        )
+        .unwrap();
         assert_eq!(
             o,
             PageOptions {
@@ -92,6 +108,7 @@ mod tests {
                 algorithm: Algorithm::Pt,
                 seed: 7,
                 max_depth: 5,
+                sampler: Sampler::Independent,
             }
         );
         assert_eq!(PageOptions::parse("").unwrap(), PageOptions::default());
@@ -109,6 +126,7 @@ mod tests {
             ("?height=9000", "height=9000"),
             ("?algo=mlt", "algo=mlt"),
             ("?seed=-1", "seed=-1"),
+            ("?sampler=halton", "sampler=halton"),
         ] {
             let e = PageOptions::parse(q).unwrap_err();
             assert!(e.contains(word), "{q}: {e}");

@@ -21,6 +21,7 @@ mod many_lights;
 mod memory;
 mod mis;
 mod render;
+mod sampler;
 mod scene_limits;
 mod splats;
 mod texture_lighting;

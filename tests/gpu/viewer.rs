@@ -223,6 +223,24 @@ fn switching_the_algorithm_or_heuristic_restarts_accumulation() {
         h.state().session().renderer().unwrap().settings().mis,
         bidir::render::MisHeuristic::Balance
     );
+
+    // So is the sampler.
+    h.get_by_label("Resume").click();
+    wait_until(&mut h, "1 spp with balance", |a| a.session().spp() >= 1);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    h.get_by_label("independent").click();
+    h.step();
+    assert!(h.state().session().building().is_none());
+    assert_eq!(
+        h.state().session().spp(),
+        0,
+        "the sampler's switch must restart"
+    );
+    assert_eq!(
+        h.state().session().renderer().unwrap().settings().sampler,
+        bidir::render::Sampler::Independent
+    );
 }
 
 /// The mean of the image area of a harness screenshot.

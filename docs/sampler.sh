@@ -9,6 +9,7 @@
 #      commit before the sampler and the compensated environment distribution) also that
 #      commit's error, side by side.
 #   4. Samples per second, interleaved: sobol, independent and BASE_BIN when given.
+#   5. Seed independence: the default render's two seeds against each other, per sampler.
 #
 #   bash docs/sampler.sh                         # about 20 minutes on 2 cores
 #   BASE_BIN=/path/to/old/bidir bash docs/sampler.sh
@@ -142,6 +143,24 @@ for algo in pt bpt; do
         done
         echo "$row |" >> "$page"
     done
+done
+{
+echo
+echo "## 5. Seed independence: the default render (BPT, 512², ${SEED_SPP:-32} spp), two seeds"
+echo
+echo "The relMSE of seed 1 against seed 2 estimates twice a render's own error only where the"
+echo "seeds are independent: a sampler whose seeds converged to each other (as sobol's BPT did"
+echo "while the connections' roulette drew from it) shows a far smaller figure than independent"
+echo "samples do. Comparable figures are what independence looks like."
+echo
+echo "| sampler | relMSE seed 1 vs seed 2 |"
+echo "|---|---|"
+} >> "$page"
+for s in sobol independent; do
+    for seed in 1 2; do
+        "$bin" render --spp "${SEED_SPP:-32}" --seed "$seed" --sampler "$s" -o "$tmp/seed_$seed.exr" --quiet
+    done
+    echo "| $s | $(rel_mse "$tmp/seed_1.exr" "$tmp/seed_2.exr") |" >> "$page"
 done
 echo >> "$page"
 echo "wrote $page"

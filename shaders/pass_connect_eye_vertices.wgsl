@@ -135,7 +135,9 @@ fn connect_eye_vertices(
             last = min(light_path_length(light_path), params.max_depth - depth);
             // One uniform per eye vertex, rotated by the golden ratio for each connection: each
             // is uniform, which is all the roulette needs.
-            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 2u * slot + 1u, params.sampler);
+            // Independent with either sampler: the roulette's threshold follows the pixel's
+            // running mean, which a stratified sequence's earlier samples tie to its next one.
+            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 2u * slot + 1u, SAMPLER_INDEPENDENT);
             let uc = rng_2d(&rr);
             u0 = uc.x;
             threshold = connection_threshold(pixel);

@@ -21,7 +21,9 @@
 //     group d ≥ 1:     the scattering at eye vertex d (direction x, direction y, lobe, roulette)
 //   STREAM_CONNECT (entity pixel, index sample), per eye vertex slot k (depth k + 1):
 //     group 2k:        next-event estimation (light point x, light point y, light pick, –)
-//     group 2k + 1:    connections (roulette offset, subsampling offset, –, –)
+//     group 2k + 1:    connections (roulette offset, subsampling offset, –, –), always
+//                      independent: the roulette's threshold follows the pixel's running mean,
+//                      and with sobol numbers two seeds' BPT images converged to each other
 //   STREAM_LIGHT (entity sample, index light subpath with sobol: the light subpaths of one
 //   iteration are one stratified set; entity light subpath, index sample when independent):
 //     group 0:         emission point (point x, point y, light pick, –)

@@ -8,6 +8,8 @@ use super::convergence::{assert_same_image, diffuse_box, render_chunks_with};
 use super::harness::run_pure;
 use bidir::render::sampler::pcg4d;
 use bidir::render::{Algorithm, RenderSettings, Sampler};
+use bidir::scene::{LoadOptions, load_gltf};
+use std::path::Path;
 
 const KERNEL: &str = r#"
 fn test_kernel(i: u32, x: vec4<f32>) {
@@ -150,5 +152,37 @@ fn sobol_bpt_matches_an_independent_reference_per_pixel() {
         share <= 0.002,
         "{failed} pixels ({:.2}%) differ from the reference by more than 4.5 standard errors",
         share * 100.0
+    );
+}
+
+/// Many samples per chunk, where a sobol-specific bias would outgrow the noise: BPT on the
+/// mirror and glass box with sobol samples against BPT with independent ones, 8 chunks of
+/// 128 spp each. (It does not catch what docs/sampler.sh's seed check found at 512²: the
+/// connections' roulette drawing its number from the sequence made BPT's images of different
+/// seeds converge to each other, 20 times closer at 64 spp than their error against the
+/// reference; here both versions pass.)
+#[test]
+fn sobol_bpt_stays_unbiased_at_many_samples_per_pixel() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/cornell_spheres/scene.gltf"
+    );
+    let scene = load_gltf(Path::new(path), &LoadOptions::default()).unwrap();
+    let with = |sampler| {
+        let settings = RenderSettings {
+            width: 32,
+            height: 32,
+            max_depth: 6,
+            algorithm: Algorithm::Bpt,
+            sampler,
+            ..Default::default()
+        };
+        render_chunks_with(&scene, settings, 8, 128)
+    };
+    assert_same_image(
+        "BPT sobol vs independent, 128 spp chunks",
+        &with(Sampler::Sobol),
+        &with(Sampler::Independent),
+        &|_| true,
     );
 }

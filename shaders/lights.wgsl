@@ -3,6 +3,18 @@
 // sampling an emitted ray to start a light subpath. Needs bindings.wgsl, scene.wgsl,
 // mis.wgsl and environment.wgsl (the background is an environment map when
 // HAS_ENVIRONMENT_MAP and a map is bound, else a constant colour sampled uniformly).
+//
+// An environment map has two distributions (environment.wgsl): next-event estimation, which
+// MIS combines with BSDF sampling, samples the compensated one; light subpaths, where the
+// map is the only technique, emit with the plain one. So every background pdf that means
+// "next-event estimation picks this direction" is pick × p_comp(ω) (sample_light's pdf,
+// background_light_pdf, the direct pdf sample_emission starts the recursive MIS with), and
+// every one that means "a light subpath emits from this direction" is pick × p_plain(ω) ×
+// the disk's area pdf (sample_emission's emission pdf, background_emission_pdf_w, and in
+// sample_light's emission_pdf_ratio, divided by the former). p_comp is 0 on the texels at or
+// below the mean: there the MIS weights give BSDF sampling (PT) or BSDF sampling and the
+// light subpaths (BPT) the whole estimate, as they must, since next-event estimation cannot
+// reach them.
 
 struct LightSample {
     wi: vec3<f32>,          // unit direction from the shading point to the light
@@ -14,7 +26,9 @@ struct LightSample {
     // The area pdf with which this light would emit towards the shading point, divided by
     // the pick and point pdfs that next-event estimation shares with it and without the
     // receiver's cosine (BPT's MIS multiplies that in): |cos_l|·p_dir/d² for finite lights,
-    // 1/(πR²) for directions at infinity (the disk the emitted rays start on).
+    // 1/(πR²) for directions at infinity (the disk the emitted rays start on), times
+    // p_plain(ω) / p_comp(ω) for an environment map, whose emission and next-event
+    // estimation sample different distributions.
     emission_pdf_ratio: f32,
 }
 
@@ -127,11 +141,14 @@ fn sample_light(p: vec3<f32>, u: vec3<f32>) -> LightSample {
         case LIGHT_BACKGROUND: {
             if HAS_BACKGROUND {
                 if HAS_ENVIRONMENT_MAP && env_present() {
-                    let es = env_sample(u.yz);
+                    // The compensated distribution; the emission's pdf of the same
+                    // direction is the plain one.
+                    let es = env_sample_compensated(u.yz);
                     if es.pdf <= 0.0 {
                         return light_sample_none();
                     }
-                    return LightSample(es.dir, F32_MAX, vec3<f32>(0.0), es.radiance, pick * es.pdf, false, disk_pdf(light));
+                    let ratio = disk_pdf(light) * (env_sample_pdf_in(ENV_PLAIN, es) / es.pdf);
+                    return LightSample(es.dir, F32_MAX, vec3<f32>(0.0), es.radiance, pick * es.pdf, false, ratio);
                 }
                 let wi = square_to_uniform_sphere(u.yz);
                 return LightSample(wi, F32_MAX, vec3<f32>(0.0), light.radiance.rgb, pick * INV_4PI, false, disk_pdf(light));
@@ -149,15 +166,15 @@ fn area_light_pdf(index: u32, dist: f32, cos_l: f32) -> f32 {
     return light.radiance.w * dist * dist / (light.position.w * max(abs(cos_l), 1e-30));
 }
 
-// The solid-angle pdf with which sample_light picks background direction `dir` (towards
-// the environment).
+// The solid-angle pdf with which sample_light (next-event estimation) picks background
+// direction `dir` (towards the environment): the compensated distribution's for a map.
 fn background_light_pdf(dir: vec3<f32>) -> f32 {
     if params.background_light == INVALID {
         return 0.0;
     }
     var p_dir = INV_4PI;
     if HAS_ENVIRONMENT_MAP && env_present() {
-        p_dir = env_pdf_w(dir);
+        p_dir = env_compensated_pdf_w(dir);
     }
     return light_pick_probability(params.background_light) * p_dir;
 }
@@ -274,8 +291,12 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
         case LIGHT_BACKGROUND: {
             if HAS_BACKGROUND {
                 // The ray travels along d, away from the sampled environment direction −d.
+                // p_dir: the (plain) pdf it is emitted with; p_nee: the pdf with which
+                // next-event estimation would pick −d (the compensated one, perhaps 0), the
+                // direct pdf of the recursive MIS.
                 var d = square_to_uniform_sphere(u1.xy);
                 var p_dir = INV_4PI;
+                var p_nee = INV_4PI;
                 var radiance = light.radiance.rgb;
                 if HAS_ENVIRONMENT_MAP && env_present() {
                     let es = env_sample(u1.xy);
@@ -284,13 +305,14 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
                     }
                     d = -es.dir;
                     p_dir = es.pdf;
+                    p_nee = env_sample_pdf_in(ENV_COMPENSATED, es);
                     radiance = es.radiance;
                 }
                 let emission_pdf_w = pick * p_dir * disk_pdf(light);
                 e.origin = disk_origin(light, d, u0.yz);
                 e.dir = d;
                 e.beta = radiance / emission_pdf_w;
-                e.mis = mis_light_start(pick * p_dir, emission_pdf_w, 1.0, false, h);
+                e.mis = mis_light_start(pick * p_nee, emission_pdf_w, 1.0, false, h);
                 e.from_infinity = true;
             }
         }
@@ -301,10 +323,18 @@ fn sample_emission(u0: vec3<f32>, u1: vec3<f32>, h: u32) -> EmittedRay {
     return e;
 }
 
-// The pdfs an eye subpath's emitter hit needs for its MIS weight (see mis_weight_emitter_hit).
+// The pdf with which a light subpath would be emitted from background direction `dir`
+// (pick × the plain distribution's pdf × the disk's area pdf), for the MIS weight of an eye
+// subpath that escapes along `dir` (see mis_weight_emitter_hit; its direct pdf is
+// background_light_pdf, the compensated one).
 fn background_emission_pdf_w(dir: vec3<f32>) -> f32 {
     if params.background_light == INVALID {
         return 0.0;
     }
-    return background_light_pdf(dir) * disk_pdf(load_light(params.background_light));
+    var p_dir = INV_4PI;
+    if HAS_ENVIRONMENT_MAP && env_present() {
+        p_dir = env_pdf_w(dir);
+    }
+    let light = load_light(params.background_light);
+    return light.radiance.w * p_dir * disk_pdf(light);
 }

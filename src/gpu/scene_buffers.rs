@@ -186,7 +186,7 @@ impl SceneBuffers {
         let lights = (set.lights.len() as u64).max(1);
         let size = |s: usize| s as u64;
         let environment = scene.environment.as_ref().map_or(1, |e| {
-            super::environment_buffer::environment_floats(e.width, e.height) as u64
+            super::environment_buffer::environment_floats(e) as u64
         });
         [
             texture_buffers::needs(scene),

@@ -178,6 +178,44 @@ fn diffuse_sphere_under_a_constant_background() {
     }
 }
 
+/// The environment-lit furnace: a convex Lambert polyhedron (albedo 0.7) under a non-uniform
+/// map, where every path has exactly one bounce, so each pixel that sees one facet measures
+/// albedo/π × the facet's irradiance (integrated on the CPU in f64), at any depth. PT (BSDF
+/// sampling against next-event estimation of the compensated distribution), LT (the plain
+/// distribution alone) and BPT (both of those and the light subpaths, s = 0, 1, 2) must all
+/// be exact: a background pdf of the wrong distribution in any MIS weight shows as bias over
+/// the texels below the map's mean luminance, which next-event estimation never samples.
+#[test]
+fn a_lambert_sphere_under_a_non_uniform_environment_is_exact() {
+    use crate::environment::{assert_facets_match_irradiance, gradient_map, sphere_under};
+    let map = gradient_map(16, 8, 40.0, 30.0);
+    let zero = map.compensated.as_ref().map(|c| {
+        (0..map.width * map.height)
+            .filter(|&i| c.texel_pdf(i % map.width, i / map.width) == 0.0)
+            .count()
+    });
+    assert!(
+        zero.is_some_and(|z| z > map.width * map.height / 3),
+        "the map should leave many texels to BSDF sampling: {zero:?}"
+    );
+    let scene = sphere_under(map.clone(), 1);
+    let size = 24;
+    for (algo, chunks, spp) in [
+        (Algorithm::Pt, 8, 16),
+        (Algorithm::Lt, 12, 64),
+        (Algorithm::Bpt, 8, 16),
+    ] {
+        let img = crate::convergence::render_chunks(&scene, algo, size, 5, chunks, spp);
+        assert_facets_match_irradiance(
+            &format!("{} environment furnace", algo.name()),
+            &scene,
+            &map,
+            size,
+            &img,
+        );
+    }
+}
+
 /// A point light of intensity I at the centre of a diffuse sphere of radius R and albedo ρ:
 /// the direct irradiance is I/R², and a sphere spreads each reflected bounce uniformly over
 /// its inside, so L = ρ I / (π R²) · Σ_{k=0}^{D−2} ρ^k.

@@ -110,7 +110,7 @@ fn next_event_technique(v: PathVertex, b: VertexBsdf, pixel: u32, slot: u32, ray
     if slot + 1u >= params.max_depth {
         return vec3<f32>(0.0);
     }
-    var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 2u * slot, params.sampler);
+    var rng = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot, params.sampler);
     let q = next_event_query(v, b, &rng);
     if q.s == 0u {
         return vec3<f32>(0.0);

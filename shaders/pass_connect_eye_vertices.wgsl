@@ -137,9 +137,8 @@ fn connect_eye_vertices(
             // is uniform, which is all the roulette needs.
             // Independent with either sampler: the roulette's threshold follows the pixel's
             // running mean, which a stratified sequence's earlier samples tie to its next one.
-            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 2u * slot + 1u, SAMPLER_INDEPENDENT);
-            let uc = rng_2d(&rr);
-            u0 = uc.x;
+            var rr = rng_at(pixel, params.iteration, params.seed, STREAM_CONNECT, 4u * slot + 3u, SAMPLER_INDEPENDENT);
+            u0 = rng_1d(&rr);
             threshold = connection_threshold(pixel);
             // Connection subsampling: with params.connections = c below the light slots there
             // are, c of them are drawn stratified (one from each c-th of the slots) and each is
@@ -151,7 +150,7 @@ fn connect_eye_vertices(
             if params.connections > 0u && params.connections < candidates {
                 count = params.connections;
                 scale = f32(candidates) / f32(count);
-                u_pick = uc.y;
+                u_pick = rng_1d(&rr);
             }
         }
     }

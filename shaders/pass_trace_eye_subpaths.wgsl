@@ -102,9 +102,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
             path.sample += direct;
             path.count += 1u;
             if path.depth < params.max_depth {
-                // One dimension group per vertex (rng.wgsl): direction, lobe, roulette.
-                let u = rng_4d(&rng);
-                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, u.xyz, MODE_RADIANCE, path.mis, h);
+                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_RADIANCE, path.mis, h);
                 if sc.valid {
                     path.beta *= sc.weight;
                     path.eta_scale *= sc.eta * sc.eta;
@@ -112,7 +110,7 @@ fn trace_eye_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(nu
                     var survives = true;
                     if path.depth >= params.rr_depth {
                         let survive = min(max3(path.beta) * path.eta_scale, 0.95);
-                        survives = u.w < survive;
+                        survives = rng_1d(&rng) < survive;
                         path.beta /= survive;
                     }
                     if survives && max3(path.beta) > 0.0 {

@@ -105,9 +105,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
                 vec4<u32>(oct_encode(sp.ns), oct_encode(sp.ng), pack2x16unorm(sp.b), vertex_flags(m)),
             );
             if path.depth + 1u < params.max_depth {
-                // One dimension group per vertex (rng.wgsl): direction, lobe, roulette.
-                let u = rng_4d(&rng);
-                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, u.xyz, MODE_IMPORTANCE, path.mis, h);
+                let sc = scatter(m, sp.p, sp.offset_scale, sp.ns, sp.ng, wo, rng_3d(&rng), MODE_IMPORTANCE, path.mis, h);
                 if sc.valid {
                     path.beta *= sc.weight;
                     path.scale *= max3(sc.weight);
@@ -115,7 +113,7 @@ fn trace_light_subpaths(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
                     var survives = true;
                     if path.depth >= params.rr_depth {
                         let survive = min(path.scale, 0.95);
-                        survives = u.w < survive;
+                        survives = rng_1d(&rng) < survive;
                         path.beta /= survive;
                         path.scale /= survive;
                     }

@@ -16,19 +16,24 @@
 //
 // The layout of the dimension groups (what each component is for), which puts the two
 // components that matter most in a group's (0,2) pair:
+// The groups are those the independent sampler always used, so that its images are the same
+// bit for bit as before the sobol sampler existed:
 //   STREAM_EYE (entity pixel, index sample):
 //     group 0:         camera ray (jitter x, jitter y, –, –)
-//     group d ≥ 1:     the scattering at eye vertex d (direction x, direction y, lobe, roulette)
+//     then per vertex: its scattering (direction x, direction y, lobe, –), and from the
+//                      Russian-roulette depth on one group more for the roulette
 //   STREAM_CONNECT (entity pixel, index sample), per eye vertex slot k (depth k + 1):
-//     group 2k:        next-event estimation (light point x, light point y, light pick, –)
-//     group 2k + 1:    connections (roulette offset, subsampling offset, –, –), always
+//     group 4k:        next-event estimation (light point x, light point y, light pick, –)
+//     groups 4k + 3, 4k + 4: connections (roulette offset; subsampling offset), always
 //                      independent: the roulette's threshold follows the pixel's running mean,
 //                      and with sobol numbers two seeds' BPT images converged to each other
 //   STREAM_LIGHT (entity sample, index light subpath with sobol: the light subpaths of one
 //   iteration are one stratified set; entity light subpath, index sample when independent):
 //     group 0:         emission point (point x, point y, light pick, –)
 //     group 1:         emission direction (direction x, direction y, face, –)
-//     group d ≥ 2:     the scattering at light vertex d − 1 (direction x, direction y, lobe, roulette)
+//     then per vertex: as the eye subpaths'
+// (Light samples are (pick, point) in sample_light's order; rng_light_point puts the point in
+// the (0,2) pair with sobol.)
 // Groups from SOBOL_GROUPS on are independent (pcg4d) with either sampler: a path's deeper
 // vertices gain little from stratification (their light is a sum over many paths already), and
 // a Sobol group costs about twice an independent one.
@@ -187,8 +192,12 @@ fn rng_4d(r: ptr<function, Rng>) -> vec4<f32> {
 }
 
 // A light sample's three numbers from a group: (pick, point x, point y) for sample_light and
-// sample_emission, the point in the group's stratified pair.
+// sample_emission; with sobol the point is the group's stratified pair.
 fn rng_light_point(r: ptr<function, Rng>) -> vec3<f32> {
+    let sobol = (*r).sampler == SAMPLER_SOBOL;
     let u = rng_3d(r);
-    return vec3<f32>(u.z, u.xy);
+    if sobol {
+        return vec3<f32>(u.z, u.xy);
+    }
+    return u;
 }

@@ -35,7 +35,7 @@ pub struct ConvergeArgs {
     #[arg(long, value_delimiter = ',', default_value = "pt,lt,bpt")]
     pub algos: Vec<Algorithm>,
     /// Samplers to compare, comma-separated: each algorithm runs once with each, side by side
-    /// (the runs with independent samples are labelled ALGO-independent). When omitted, the
+    /// (the runs with sobol samples are labelled ALGO-sobol). When omitted, the
     /// one --sampler names.
     #[arg(long, value_delimiter = ',')]
     pub samplers: Vec<Sampler>,

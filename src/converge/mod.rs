@@ -49,8 +49,8 @@ pub struct AlgorithmRun {
 }
 
 impl AlgorithmRun {
-    /// The algorithm's name, with "-independent" for independent samples (the default
-    /// sampler is sobol) and "-full" for the unspecialised kernels.
+    /// The algorithm's name, with "-sobol" for sobol samples (the default sampler is
+    /// independent) and "-full" for the unspecialised kernels.
     pub fn label(&self) -> String {
         let mut label = self.algorithm.name().to_string();
         if self.sampler != Sampler::default() {

@@ -13,11 +13,12 @@
 #[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Sampler {
-    /// An independent hash per dimension (pcg4d): every sample on its own.
+    /// An independent hash per dimension (pcg4d): every sample on its own. The default:
+    /// sobol has not yet measured better where it matters (docs/sampler.md).
+    #[default]
     Independent,
     /// Owen-scrambled Sobol (Burley 2020): each pixel's samples stratified, four dimensions
     /// per group, groups decorrelated by shuffling.
-    #[default]
     Sobol,
 }
 

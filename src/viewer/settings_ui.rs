@@ -19,7 +19,7 @@ pub fn algorithm_and_depth(ui: &mut egui::Ui, s: &mut RenderSettings) {
     ui.add(egui::Slider::new(&mut s.max_depth, 1..=32).text("max depth"));
     ui.horizontal(|ui| {
         ui.label("Sampler");
-        for sampler in [Sampler::Sobol, Sampler::Independent] {
+        for sampler in [Sampler::Independent, Sampler::Sobol] {
             ui.selectable_value(&mut s.sampler, sampler, sampler.name());
         }
     });

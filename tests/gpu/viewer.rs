@@ -229,7 +229,7 @@ fn switching_the_algorithm_or_heuristic_restarts_accumulation() {
     wait_until(&mut h, "1 spp with balance", |a| a.session().spp() >= 1);
     h.get_by_label("Pause").click();
     h.run_steps(2);
-    h.get_by_label("independent").click();
+    h.get_by_label("sobol").click();
     h.step();
     assert!(h.state().session().building().is_none());
     assert_eq!(
@@ -239,7 +239,7 @@ fn switching_the_algorithm_or_heuristic_restarts_accumulation() {
     );
     assert_eq!(
         h.state().session().renderer().unwrap().settings().sampler,
-        bidir::render::Sampler::Independent
+        bidir::render::Sampler::Sobol
     );
 }
 

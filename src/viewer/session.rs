@@ -210,8 +210,13 @@ impl Session {
         self.settings = settings;
         match &mut self.renderer {
             Some(r) if only_parameters && self.pending.is_none() => {
-                r.set_mis(self.settings.mis);
-                r.set_sampler(self.settings.sampler);
+                // Each setter restarts the accumulation: call only the one that changed.
+                if r.settings().mis != self.settings.mis {
+                    r.set_mis(self.settings.mis);
+                }
+                if r.settings().sampler != self.settings.sampler {
+                    r.set_sampler(self.settings.sampler);
+                }
                 self.restarted();
             }
             _ => self.build(self.scene.clone(), self.scene_path.clone(), false),

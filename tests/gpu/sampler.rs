@@ -4,11 +4,11 @@
 //! sobol sampler renders: the same image as independent samples, and per pixel the same as
 //! a reference of independent samples.
 
-use super::convergence::{assert_same_image, diffuse_box, render_chunks_with};
+use super::convergence::{Chunked, assert_same_image, diffuse_box, render_chunks_with};
 use super::harness::run_pure;
 use bidir::render::sampler::pcg4d;
 use bidir::render::{Algorithm, RenderSettings, Sampler};
-use bidir::scene::{LoadOptions, load_gltf};
+use bidir::scene::{LoadOptions, Scene, load_gltf};
 use std::path::Path;
 
 const KERNEL: &str = r#"
@@ -69,6 +69,25 @@ fn the_gpu_samplers_equal_the_rust_twin_bit_for_bit() {
     }
 }
 
+/// `chunks` independent-seed chunks of `spp` samples of `scene` at `size`², depth `depth`.
+fn render(
+    scene: &Scene,
+    (size, depth): (u32, u32),
+    algorithm: Algorithm,
+    sampler: Sampler,
+    (chunks, spp): (u32, u32),
+) -> Chunked {
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        max_depth: depth,
+        algorithm,
+        sampler,
+        ..Default::default()
+    };
+    render_chunks_with(scene, settings, chunks, spp)
+}
+
 /// Both samplers converge to the same image (PT, LT and BPT on the diffuse box, every pixel
 /// compared by its chunks' standard errors). Leaving the seed out of the Sobol scrambles,
 /// which makes every chunk the same, fails it.
@@ -82,17 +101,7 @@ fn sobol_and_independent_samples_converge_to_the_same_image() {
         (Algorithm::Lt, 32),
         (Algorithm::Bpt, 16),
     ] {
-        let with = |sampler| {
-            let settings = RenderSettings {
-                width: size,
-                height: size,
-                max_depth: depth,
-                algorithm,
-                sampler,
-                ..Default::default()
-            };
-            render_chunks_with(&scene, settings, 8, spp)
-        };
+        let with = |sampler| render(&scene, (size, depth), algorithm, sampler, (8, spp));
         assert_same_image(
             &format!("{algorithm:?}, sobol vs independent"),
             &with(Sampler::Sobol),
@@ -114,19 +123,20 @@ fn sobol_and_independent_samples_converge_to_the_same_image() {
 fn sobol_bpt_matches_an_independent_reference_per_pixel() {
     let scene = diffuse_box();
     let (size, depth) = (32u32, 4u32);
-    let with = |algorithm, sampler, spp| {
-        let settings = RenderSettings {
-            width: size,
-            height: size,
-            max_depth: depth,
-            algorithm,
-            sampler,
-            ..Default::default()
-        };
-        render_chunks_with(&scene, settings, 16, spp)
-    };
-    let reference = with(Algorithm::Pt, Sampler::Independent, 64);
-    let bpt = with(Algorithm::Bpt, Sampler::Sobol, 16);
+    let reference = render(
+        &scene,
+        (size, depth),
+        Algorithm::Pt,
+        Sampler::Independent,
+        (16, 64),
+    );
+    let bpt = render(
+        &scene,
+        (size, depth),
+        Algorithm::Bpt,
+        Sampler::Sobol,
+        (16, 16),
+    );
     let (mean, var) = (bpt.mean_image(), bpt.var_of_mean_image());
     let (r_mean, r_var) = (reference.mean_image(), reference.var_of_mean_image());
     let mut failed = 0;
@@ -168,17 +178,7 @@ fn sobol_bpt_stays_unbiased_at_many_samples_per_pixel() {
         "/assets/cornell_spheres/scene.gltf"
     );
     let scene = load_gltf(Path::new(path), &LoadOptions::default()).unwrap();
-    let with = |sampler| {
-        let settings = RenderSettings {
-            width: 32,
-            height: 32,
-            max_depth: 6,
-            algorithm: Algorithm::Bpt,
-            sampler,
-            ..Default::default()
-        };
-        render_chunks_with(&scene, settings, 8, 128)
-    };
+    let with = |sampler| render(&scene, (32, 6), Algorithm::Bpt, sampler, (8, 128));
     assert_same_image(
         "BPT sobol vs independent, 128 spp chunks",
         &with(Sampler::Sobol),
